@@ -3,12 +3,12 @@
 Both are undamped, unforced, released from w_tip = 0.3 L in mode 1 and marched with an implicit
 midpoint/trapezoidal step and Newton's method to 1e-12:
 
-* elastica: :func:`flagflutter.structure.elastica_march.march_elastica` (canonical implicit
+* elastica: :func:`flagflutter.structure.elastica.march.march_elastica` (canonical implicit
   midpoint, finite-difference Jacobian once per step, quadrature on ~Q = 700-1400 nodes);
 * cubic: the structural part of the package's step (Eq. 21; model notes 2.7), the velocity row
   ``(I + dM(q_m))(v' - v) + h [Omega^2 q_m + F_K(q_m) + F_M(q_m, v_m)] = 0`` and
   ``q' = q + h v_m``, with the analytic Jacobian of
-  :meth:`flagflutter.structure.nonlinear.NonlinearTerms.step_residual`.
+  :meth:`flagflutter.structure.cubic_terms.NonlinearTerms.step_residual`.
 
 Also the cost of one evaluation of the right-hand side (``acceleration``). Reports the median of
 ``--repeat`` runs in microseconds.
@@ -28,9 +28,9 @@ import numpy as np
 from scipy.optimize import brentq
 
 from flagflutter.structure import structural_tensors
-from flagflutter.structure.elastica import Elastica
-from flagflutter.structure.elastica_march import march_elastica
-from flagflutter.structure.nonlinear import NonlinearTerms
+from flagflutter.structure.elastica.plate import Elastica
+from flagflutter.structure.elastica.march import march_elastica
+from flagflutter.structure.cubic_terms import NonlinearTerms
 
 
 def cubic_march(tensors, q0: np.ndarray, dt: float, steps: int) -> np.ndarray:

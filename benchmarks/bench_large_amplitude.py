@@ -1,7 +1,7 @@
 """Benchmark: cost per time step of the 3D large-amplitude model against the linear model.
 
 For each lattice (the sweep lattice 20 x 3 with 20 wake rows, 30 x 4 x 30, and the paper's
-60 x 5 x 60) and each variant of :func:`flagflutter.analysis.large_amplitude_3d.
+60 x 5 x 60) and each variant of :func:`flagflutter.large_amplitude.march3d.
 march_large_amplitude_3d` (exact plate + nonlinear lattice, exact plate + planar lattice,
 linear plate + nonlinear lattice), a march at 30 m/s from a limit-cycle-sized deflection
 (w_tip = 0.2 L) is timed; the linear model is the package's full-model march (Eq. 24) on the
@@ -26,11 +26,11 @@ import numpy as np
 
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
-from flagflutter.aero.nonlinear3d import RingSheet3D  # noqa: E402
-from flagflutter.analysis.large_amplitude_3d import march_large_amplitude_3d  # noqa: E402
-from flagflutter.analysis.march import march  # noqa: E402
+from flagflutter.aero.nonlinear.rings3d import RingSheet3D  # noqa: E402
+from flagflutter.large_amplitude.march3d import march_large_amplitude_3d  # noqa: E402
+from flagflutter.cubic.march import march  # noqa: E402
 from flagflutter.case import Case, case_with  # noqa: E402
-from flagflutter.system import build_model  # noqa: E402
+from flagflutter.linear.system import build_model  # noqa: E402
 
 VARIANTS = {
     "exact plate + nonlinear lattice": dict(structure="exact", aerodynamics="nonlinear"),

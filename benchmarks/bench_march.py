@@ -14,10 +14,10 @@ import json
 import statistics
 import time
 
-from flagflutter.analysis.flutter import run_flutter
-from flagflutter.analysis.lco import run_lco
+from flagflutter.linear.flutter import run_flutter
+from flagflutter.cubic.lco import run_lco
 from flagflutter.case import Case
-from flagflutter.system import build_model
+from flagflutter.linear.system import build_model
 
 
 def main() -> None:

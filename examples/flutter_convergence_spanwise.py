@@ -3,7 +3,7 @@
 Run:  python examples/flutter_convergence_spanwise.py
 """
 
-from flagflutter.analysis.flutter import run_flutter
+from flagflutter.linear.flutter import run_flutter
 from flagflutter.case import Case, case_with
 
 for strips in (3, 5, 7, 10):

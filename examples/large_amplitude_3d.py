@@ -10,8 +10,8 @@ Run:  python examples/large_amplitude_3d.py
 
 import numpy as np
 
-from flagflutter.analysis.flutter import run_flutter
-from flagflutter.analysis.large_amplitude import march_large_amplitude
+from flagflutter.linear.flutter import run_flutter
+from flagflutter.large_amplitude.march import march_large_amplitude
 from flagflutter.case import Case, case_with
 
 case = case_with(Case(), **{"lattice.chordwise": 20, "lattice.spanwise": 3,

@@ -3,7 +3,7 @@
 Varies one discretisation choice at a time about the paper's lattice (60 x 5, 60 wake rows,
 alpha = 0.992, n_x = 3) and then refines the lattice jointly. Coarse points use branch tracking
 on the dense model; fine lattices are corrected from a predictor with the wake-condensed exact
-full model (:mod:`flagflutter.transfer`). Writes ``docs/data/flutter_convergence.json`` and
+full model (:mod:`flagflutter.linear.transfer`). Writes ``docs/data/flutter_convergence.json`` and
 prints Markdown tables.
 
 Run:  python scripts/flutter_convergence.py  [--quick]
@@ -17,9 +17,9 @@ import math
 import time
 from pathlib import Path
 
-from flagflutter.analysis.flutter import refine_flutter, run_flutter
+from flagflutter.linear.flutter import refine_flutter, run_flutter
 from flagflutter.case import Case, case_with
-from flagflutter.system import build_model
+from flagflutter.linear.system import build_model
 
 BASE = Case()
 REF = run_flutter(BASE, speed_range=(15.0, 45.0), points=16)

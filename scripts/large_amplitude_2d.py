@@ -1,6 +1,6 @@
 """First results of the 2D large-amplitude model (issue 8): decay, growth, limit cycle.
 
-The exact plate in the 2D nonlinear vortex lattice (analysis/large_amplitude.py), the paper's
+The exact plate in the 2D nonlinear vortex lattice (large_amplitude/march.py), the paper's
 plate and support, 20 elements, forces at the vortices, prescribed wake; speeds relative to the
 linear 2D flutter speed of the same lattice. Prints the r.m.s. and peak trailing-edge w/L in
 2 s windows and the final frequency. About 7 minutes on one core.
@@ -16,8 +16,8 @@ import time
 
 import numpy as np
 
-from flagflutter.analysis.flutter import run_flutter
-from flagflutter.analysis.large_amplitude import march_large_amplitude_2d
+from flagflutter.linear.flutter import run_flutter
+from flagflutter.large_amplitude.march import march_large_amplitude_2d
 from flagflutter.case import Case, case_with
 from flagflutter.post import dominant_frequency
 

@@ -1,6 +1,6 @@
 """Large-amplitude speed sweeps of the paper's plate, up and down (issue 8), for the report.
 
-Runs :func:`flagflutter.analysis.large_amplitude_lco.large_amplitude_sweep` on the paper case
+Runs :func:`flagflutter.large_amplitude.lco.large_amplitude_sweep` on the paper case
 (3D lattice by default: ``case.model.aerodynamics = '3d'``) for each model variant, each speed
 continuing from the previous one, and writes ``src/flagflutter/data/large_amplitude_sweep.json``
 -- {"meta": {...}, "variants": {label: [result dicts in run order]}} -- which the ``reproduce``
@@ -40,7 +40,7 @@ import time
 from pathlib import Path
 
 from flagflutter import __version__
-from flagflutter.analysis.large_amplitude_lco import large_amplitude_sweep
+from flagflutter.large_amplitude.lco import large_amplitude_sweep
 from flagflutter.case import Case, apply_overrides, case_to_toml
 from flagflutter.cli import _speed_list
 from flagflutter.study.store import atomic_write
@@ -101,7 +101,7 @@ def main() -> None:
         ap.error(f"--variants: unknown {unknown}; choose from {', '.join(VARIANTS)}")
     flutter = None
     if not args.no_flutter:
-        from flagflutter.analysis.flutter import run_flutter
+        from flagflutter.linear.flutter import run_flutter
 
         fl = run_flutter(case, aero="full", speed_range=(5.0, 60.0), points=23)
         flutter = fl.flutter_speed_m_s
@@ -124,7 +124,7 @@ def main() -> None:
                                         checkpoint=args.checkpoint, **opts)
         variants[label] = [_clean(r.to_dict(history=False)) for r in results]
         meta = {
-            "what": "large-amplitude speed sweeps (flagflutter.analysis.large_amplitude_lco)",
+            "what": "large-amplitude speed sweeps (flagflutter.large_amplitude.lco)",
             "command": "python scripts/large_amplitude_sweep.py " + shlex.join(sys.argv[1:]),
             "version": __version__,
             "git_commit": _git_commit(),

@@ -46,10 +46,10 @@ import time
 import numpy as np
 from scipy.optimize import brentq
 
-from flagflutter.analysis.eigen import newton_root
-from flagflutter.analysis.flutter import refine_flutter, run_flutter
+from flagflutter.linear.eigen import newton_root
+from flagflutter.linear.flutter import refine_flutter, run_flutter
 from flagflutter.case import Case, case_with
-from flagflutter.system import AeroelasticModel, build_model
+from flagflutter.linear.system import AeroelasticModel, build_model
 
 BARE_FLAG = {"support.length": 0.0, "plate.damping_ratio": 0.0}
 MASS_RATIOS = (0.05, 0.1, 0.2, 0.5, 1.0, 2.0, 5.0, 10.0, 20.0)

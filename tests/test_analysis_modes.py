@@ -1,4 +1,5 @@
-"""In-vacuo modes of the plate (flagflutter.analysis.modes): frequencies, shapes, backbones, CLI."""
+"""In-vacuo modes of the plate (flagflutter.linear.natural_modes): frequencies, shapes,
+backbones, CLI."""
 
 from __future__ import annotations
 
@@ -10,9 +11,9 @@ import pytest
 from scipy.integrate import simpson
 from typer.testing import CliRunner
 
-from flagflutter.analysis.modes import ModesResult, run_modes
 from flagflutter.case import Case, case_with
 from flagflutter.cli import app
+from flagflutter.linear.natural_modes import ModesResult, run_modes
 from flagflutter.structure import BackboneCoefficient
 
 # Tang, Yamamoto & Dowell (2003), Sec. 4: computed natural frequencies of the paper's plate.

@@ -5,12 +5,12 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from flagflutter.analysis.branches import limit_cycle_at_speed, run_branches
-from flagflutter.analysis.flutter import run_flutter
-from flagflutter.analysis.lco import run_lco
 from flagflutter.case import Case
+from flagflutter.cubic.branches import limit_cycle_at_speed, run_branches
+from flagflutter.cubic.lco import run_lco
 from flagflutter.errors import InputError
-from flagflutter.system import build_model
+from flagflutter.linear.flutter import run_flutter
+from flagflutter.linear.system import build_model
 
 
 @pytest.fixture(scope="module")
@@ -190,7 +190,7 @@ def test_full_model_branch_agrees_with_time_marching_and_dense_hill():
     1 % / 0.2 % of time marching (measured 0.02 % / 1e-7), and the tracked multipliers against
     the dense Hill problem of the whole state (2,562 unknowns at H = 3) to 1e-5 (about ten
     minutes: the dense eigen-solve)."""
-    from flagflutter.analysis.harmonic_balance import HarmonicBalance, hill_multipliers
+    from flagflutter.cubic.harmonic_balance import HarmonicBalance, hill_multipliers
 
     case = Case()
     model = build_model(case)

@@ -25,6 +25,8 @@ from flagflutter.case import Aerodynamics, Case, apply_overrides, load_case
 from flagflutter.cli import app, dumps_json, to_jsonable
 from flagflutter.errors import InputError
 
+NATURAL_MODES = "flagflutter.linear.natural_modes"
+
 
 @pytest.fixture
 def runner() -> CliRunner:
@@ -194,7 +196,7 @@ def test_flutter_calls_run_flutter_and_prints_one_json_object(
     """`flutter --json` calls run_flutter(case, aero=, rom_modes=, speed_range=) and prints
     exactly one strict-JSON object (numpy converted, NaN -> null), nothing else on stdout."""
     calls = _fake_module(
-        monkeypatch, "flagflutter.analysis.flutter", "run_flutter", _FakeResult(NUMPY_RESULT)
+        monkeypatch, "flagflutter.linear.flutter", "run_flutter", _FakeResult(NUMPY_RESULT)
     )
     args = ["flutter", "--set", "lattice.spanwise=10", "--aero", "rom", "--rom-modes", "7"]
     result = runner.invoke(app, [*args, "--speed-min", "5", "--speed-max", "40", "--json"])
@@ -223,7 +225,7 @@ def test_flutter_defaults_and_human_output(
 ) -> None:
     """Defaults are the full model, Ra = 11, U in [1, 80] m/s; without --json a table."""
     calls = _fake_module(
-        monkeypatch, "flagflutter.analysis.flutter", "run_flutter", _FakeResult(NUMPY_RESULT)
+        monkeypatch, "flagflutter.linear.flutter", "run_flutter", _FakeResult(NUMPY_RESULT)
     )
     result = runner.invoke(app, ["flutter"])
     assert result.exit_code == 0, result.stderr
@@ -243,7 +245,7 @@ def test_flutter_rejects_bad_speed_range(runner: CliRunner) -> None:
 def test_modes_command(runner: CliRunner, monkeypatch: pytest.MonkeyPatch) -> None:
     """`modes` calls run_modes(case) and prints its to_dict() (JSON) or a table."""
     freqs = {"frequency_hz": np.array([4.56, 28.6, 80.1]), "mode": np.arange(1, 4)}
-    calls = _fake_module(monkeypatch, "flagflutter.analysis.modes", "run_modes", _FakeResult(freqs))
+    calls = _fake_module(monkeypatch, NATURAL_MODES, "run_modes", _FakeResult(freqs))
     result = runner.invoke(app, ["modes", "--json"])
     assert result.exit_code == 0, result.stderr
     assert json.loads(result.stdout) == {"frequency_hz": [4.56, 28.6, 80.1], "mode": [1, 2, 3]}
@@ -257,7 +259,7 @@ def test_input_error_from_an_analysis_exits_2(
 ) -> None:
     """Analyses raise InputError for inputs they cannot handle; the CLI reports it like a
     CaseError."""
-    _fake_module(monkeypatch, "flagflutter.analysis.modes", "run_modes", InputError("nope: bad"))
+    _fake_module(monkeypatch, NATURAL_MODES, "run_modes", InputError("nope: bad"))
     result = runner.invoke(app, ["modes", "--json"])
     _assert_input_error(result, "error: nope: bad", after_progress=True)
 
@@ -265,11 +267,11 @@ def test_input_error_from_an_analysis_exits_2(
 def test_missing_analysis_function(runner: CliRunner, monkeypatch: pytest.MonkeyPatch) -> None:
     """A command whose analysis is not installed says so (exit 1) instead of crashing."""
     monkeypatch.setitem(
-        sys.modules, "flagflutter.analysis.modes", types.ModuleType("flagflutter.analysis.modes")
+        sys.modules, NATURAL_MODES, types.ModuleType(NATURAL_MODES)
     )
     result = runner.invoke(app, ["modes"])
     assert result.exit_code == 1
-    assert "flagflutter.analysis.modes.run_modes is not available" in result.stderr
+    assert "flagflutter.linear.natural_modes.run_modes is not available" in result.stderr
 
 
 def test_aero_commands_take_defaults_from_the_case(

@@ -7,8 +7,8 @@ from pathlib import Path
 
 import pytest
 
-from flagflutter.analysis.flutter import run_flutter
 from flagflutter.case import load_case
+from flagflutter.linear.flutter import run_flutter
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 

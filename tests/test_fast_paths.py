@@ -6,16 +6,16 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from flagflutter.analysis import _kernel
-from flagflutter.analysis import march as march_mod
-from flagflutter.analysis.direct import direct_march
-from flagflutter.analysis.factored import factored_system
-from flagflutter.analysis.flutter import run_flutter
-from flagflutter.analysis.march import march
-from flagflutter.analysis.split import split_step
 from flagflutter.case import Case, case_with
-from flagflutter.structure.nonlinear import Nonlinearity, NonlinearTerms
-from flagflutter.system import build_model
+from flagflutter.cubic import compiled
+from flagflutter.cubic import march as march_mod
+from flagflutter.cubic.direct import direct_march
+from flagflutter.cubic.march import march
+from flagflutter.cubic.split_step import split_step
+from flagflutter.linear.factored import factored_system
+from flagflutter.linear.flutter import run_flutter
+from flagflutter.linear.system import build_model
+from flagflutter.structure.cubic_terms import Nonlinearity, NonlinearTerms
 
 U_LCO = 28.2  # 1.017 x the full model's U_f = 27.72 m/s (paper lattice)
 
@@ -83,9 +83,9 @@ def test_fast_march_equals_direct_algorithm(model, variant):
 
 def _pure_python(monkeypatch):
     """Make the split loop's helpers plain Python (their numba wrappers keep .py_func)."""
-    if _kernel.HAVE_NUMBA:
+    if compiled.HAVE_NUMBA:
         for name in ("_lu_inplace", "_lu_solve_inplace"):
-            monkeypatch.setattr(_kernel, name, getattr(_kernel, name).py_func)
+            monkeypatch.setattr(compiled, name, getattr(compiled, name).py_func)
 
 
 @pytest.mark.parametrize("aero", ["rom", "full"])
@@ -99,7 +99,7 @@ def test_split_kernel_equals_pure_python_fallback(model, monkeypatch, aero):
             None, None, 1, 1.0, 0.0, None)
     fast = march_mod._march_split(*args)
     _pure_python(monkeypatch)
-    slow = march_mod._march_split(*args, kernel=_kernel.split_loop_python)
+    slow = march_mod._march_split(*args, kernel=compiled.split_loop_python)
     np.testing.assert_allclose(slow.q, fast.q, rtol=1e-12, atol=1e-15)
     np.testing.assert_allclose(slow.aero_state, fast.aero_state, rtol=1e-11, atol=1e-15)
     assert slow.newton_iterations == fast.newton_iterations
@@ -111,18 +111,18 @@ def test_specialised_kernel_source_equals_generic_loop(model, monkeypatch):
     # a short ROM march, both nonlinearities: equal to round-off (the same operations).
     _pure_python(monkeypatch)
     namespace: dict = {}
-    src = _kernel._specialised_source(3)
+    src = compiled._specialised_source(3)
     assert "n = 3  # specialised" in src
     code = src.split("\n\nsplit_loop = numba.njit")[0]
     exec(compile(code.replace("import numba\n", ""), "<specialised>", "exec"), namespace)
-    namespace["_lu_inplace"] = _kernel._lu_inplace
-    namespace["_lu_solve_inplace"] = _kernel._lu_solve_inplace
+    namespace["_lu_inplace"] = compiled._lu_inplace
+    namespace["_lu_solve_inplace"] = compiled._lu_solve_inplace
     system = model.rom(29.0, 11)
     nl = NonlinearTerms(model.tensors, Nonlinearity.FULL)
     args = (system, nl, _theta0(), 100 * system.dt, model.time_scale, model.tensors.tip,
             None, None, 1, 1.0, 0.0, None)
     gen = march_mod._march_split(*args, kernel=namespace["split_loop_python"])
-    ref = march_mod._march_split(*args, kernel=_kernel.split_loop_python)
+    ref = march_mod._march_split(*args, kernel=compiled.split_loop_python)
     np.testing.assert_allclose(gen.q, ref.q, rtol=1e-13, atol=1e-16)
 
 
@@ -162,7 +162,7 @@ def test_compiled_factored_matrix_equals_numpy_form(model):
     # The compiled loop of FactoredSystem (numba) and its NumPy form: same F(z), dF/dz to
     # round-off near the unit circle, where flutter roots live (the powers z^-k of the wake
     # transfer are taken by recurrence in the loop: ~k ulp).
-    from flagflutter.analysis import factored
+    from flagflutter.linear import factored
 
     fs = factored_system(model, 27.7)
     for z in (0.999 + 0.04j, 0.95 + 0.3j, 0.3 + 0.95j):
@@ -178,7 +178,7 @@ def test_compiled_factored_matrix_equals_numpy_form(model):
 def test_wake_projection_equals_condensed_kernel():
     # The BLAS form of the wake influence rows must be CondensedKernel.wake (the einsum) to
     # round-off, 3D and 2D, odd and even strip counts (the mirrored-strip fold).
-    from flagflutter.analysis.factored import wake_projection
+    from flagflutter.linear.factored import wake_projection
 
     for over in ({}, {"lattice.spanwise": 4}, {"model.aerodynamics": "2d"}):
         ck = build_model(case_with(Case(), **over)).condensed_kernel

@@ -7,11 +7,11 @@ import math
 import numpy as np
 import pytest
 
-from flagflutter.analysis.eigen import dense_growth_rate
-from flagflutter.analysis.flutter import refine_flutter, run_flutter
 from flagflutter.case import Case, case_with
 from flagflutter.errors import InputError
-from flagflutter.system import build_model
+from flagflutter.linear.eigen import dense_growth_rate
+from flagflutter.linear.flutter import refine_flutter, run_flutter
+from flagflutter.linear.system import build_model
 
 FAST = {"speed_range": (15.0, 45.0), "points": 16}
 PAPER_UF, PAPER_FF = 29.5, 22.5  # paper Section 4.1.2
@@ -161,7 +161,7 @@ def test_flutter_beyond_a_branch_collision_by_dense_eigenvalues():
     flutter and the tracking cannot tell them apart; the search goes on with dense eigenvalues
     and finds U_f where the largest real part over the whole pencil changes sign (checked
     0.05 m/s either side)."""
-    from flagflutter.analysis.flutter import _dense_system
+    from flagflutter.linear.flutter import _dense_system
 
     base = case_with(Case(), **{"support.length": 0.0, "model.modes": 6,
                                 "lattice.chordwise": 40, "lattice.spanwise": 6,

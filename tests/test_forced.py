@@ -7,10 +7,10 @@ import math
 import numpy as np
 import pytest
 
-from flagflutter.analysis.forced import linear_tip_response, run_forced, sweep_frequencies
 from flagflutter.case import Case
+from flagflutter.cubic.forced import linear_tip_response, run_forced, sweep_frequencies
 from flagflutter.errors import InputError
-from flagflutter.system import build_model
+from flagflutter.linear.system import build_model
 
 DT = 1.0 / 2048.0
 

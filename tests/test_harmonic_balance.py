@@ -8,18 +8,18 @@ import numpy as np
 import pytest
 from scipy.special import ellipk
 
-from flagflutter.analysis.branches import solve_periodic
-from flagflutter.analysis.harmonic_balance import (
+from flagflutter.case import Case, case_with
+from flagflutter.cubic.branches import solve_periodic
+from flagflutter.cubic.harmonic_balance import (
     FourierBasis,
     HarmonicBalance,
     _local_terms,
     hill_multipliers,
 )
-from flagflutter.case import Case, case_with
+from flagflutter.linear.system import build_model
 from flagflutter.structure.backbone import backbone_frequency_ratio
-from flagflutter.structure.nonlinear import Nonlinearity, NonlinearTerms
+from flagflutter.structure.cubic_terms import Nonlinearity, NonlinearTerms
 from flagflutter.structure.tensors import structural_tensors
-from flagflutter.system import build_model
 
 
 @pytest.fixture(scope="module")

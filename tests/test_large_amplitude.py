@@ -5,11 +5,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from flagflutter.analysis.large_amplitude import march_large_amplitude_2d
-from flagflutter.analysis.march import march
 from flagflutter.case import Case, case_with
+from flagflutter.cubic.march import march
 from flagflutter.errors import InputError
-from flagflutter.system import build_model
+from flagflutter.large_amplitude.march import march_large_amplitude_2d
+from flagflutter.linear.system import build_model
 
 
 def _case_2d():

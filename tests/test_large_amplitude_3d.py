@@ -11,13 +11,13 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from flagflutter.analysis.flutter import run_flutter
-from flagflutter.analysis.large_amplitude import march_large_amplitude
-from flagflutter.analysis.large_amplitude_3d import march_large_amplitude_3d
-from flagflutter.analysis.lco import run_lco
 from flagflutter.case import Case, case_with
+from flagflutter.cubic.lco import run_lco
 from flagflutter.errors import InputError
-from flagflutter.structure.elastica import elastica
+from flagflutter.large_amplitude.march import march_large_amplitude
+from flagflutter.large_amplitude.march3d import march_large_amplitude_3d
+from flagflutter.linear.flutter import run_flutter
+from flagflutter.structure.elastica.plate import elastica
 
 SMALL = {"lattice.chordwise": 12, "lattice.spanwise": 2, "lattice.wake_rows": 12}
 
@@ -101,7 +101,7 @@ def test_paper_interface_differs_only_at_third_order(small_case, linear_referenc
 
 
 def test_generalised_force_is_the_virtual_work_of_the_panel_forces(small_case) -> None:
-    from flagflutter.analysis.large_amplitude_3d import Plate3D
+    from flagflutter.large_amplitude.march3d import Plate3D
 
     model = elastica(small_case.model.modes)
     plate = Plate3D(small_case, model)

@@ -14,17 +14,17 @@ import numpy as np
 import pytest
 from typer.testing import CliRunner
 
-from flagflutter.analysis.eigen import dense_growth_rate
-from flagflutter.analysis.flutter import run_flutter
-from flagflutter.analysis.large_amplitude import LargeAmplitudeResult
-from flagflutter.analysis.large_amplitude_lco import (
-    large_amplitude_sweep,
-    run_large_amplitude_lco,
-)
 from flagflutter.case import Case, case_with
 from flagflutter.cli import app
 from flagflutter.errors import InputError
-from flagflutter.system import build_model
+from flagflutter.large_amplitude.lco import (
+    large_amplitude_sweep,
+    run_large_amplitude_lco,
+)
+from flagflutter.large_amplitude.march import LargeAmplitudeResult
+from flagflutter.linear.eigen import dense_growth_rate
+from flagflutter.linear.flutter import run_flutter
+from flagflutter.linear.system import build_model
 
 FREQ = 20.0  # Hz, of the fake histories
 DT = 1e-3  # s
@@ -244,7 +244,7 @@ def test_real_2d_run_below_flutter_decays(tiny_flutter):
     is kept whole (wake_length = inf): the default far-wake merge at 10 chords disturbs the
     plate at ~1e-5 w/L when the starting vortex is merged, which is above the 1e-3 decay
     criterion of a 0.01 start."""
-    from flagflutter.aero.nonlinear2d import WakeOptions
+    from flagflutter.aero.nonlinear.sheet2d import WakeOptions
 
     case, u_f = tiny_flutter
     r = run_large_amplitude_lco(case, 0.5 * u_f, duration=1.5, window_s=0.1,

@@ -5,11 +5,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from flagflutter.analysis.flutter import run_flutter
-from flagflutter.analysis.lco import lco_sweep, run_lco
 from flagflutter.case import Case
+from flagflutter.cubic.lco import lco_sweep, run_lco
 from flagflutter.errors import InputError
-from flagflutter.system import build_model
+from flagflutter.linear.flutter import run_flutter
+from flagflutter.linear.system import build_model
 
 RATIO = 1.05  # fast transient (growth ~2/s) so that 6 s of marching reach the limit cycle
 

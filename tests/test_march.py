@@ -8,12 +8,12 @@ import numpy as np
 import pytest
 
 from flagflutter import post
-from flagflutter.analysis.eigen import newton_root
-from flagflutter.analysis.flutter import run_flutter
-from flagflutter.analysis.march import march
 from flagflutter.case import Case, case_with
-from flagflutter.structure.nonlinear import Nonlinearity, NonlinearTerms
-from flagflutter.system import build_model
+from flagflutter.cubic.march import march
+from flagflutter.linear.eigen import newton_root
+from flagflutter.linear.flutter import run_flutter
+from flagflutter.linear.system import build_model
+from flagflutter.structure.cubic_terms import Nonlinearity, NonlinearTerms
 
 
 @pytest.fixture(scope="module")
@@ -97,7 +97,7 @@ def test_divergence_is_reported_not_nan(model, rom_flutter):
     # when, at what amplitude and why; the LCO result carries no NaN.
     import json
 
-    from flagflutter.analysis.lco import run_lco
+    from flagflutter.cubic.lco import run_lco
 
     r = run_lco(Case(), speed_ratio=1.1, nonlinearity="none", duration=10.0, model=model,
                 flutter=rom_flutter)
@@ -126,8 +126,8 @@ def test_rom_resampled_step(model):
 def test_compiled_kernel_equals_python_fallback(model, monkeypatch):
     # The numba kernel and the same loop run as plain Python (with the plain-Python residual)
     # must give the same trajectory to round-off; and both equal the reference Stepper loop.
-    from flagflutter.analysis import _kernel
-    from flagflutter.analysis import march as march_mod
+    from flagflutter.cubic import compiled
+    from flagflutter.cubic import march as march_mod
 
     system = model.rom(29.0, 11)
     nl = NonlinearTerms(model.tensors, Nonlinearity.FULL)
@@ -136,13 +136,13 @@ def test_compiled_kernel_equals_python_fallback(model, monkeypatch):
     kw = dict(time_scale=model.time_scale, tip_values=model.tensors.tip)
     fast = march(system, nl, th0, 400 * system.dt, **kw)
     stepper = march_mod.Stepper(system, nl, model.time_scale)
-    if _kernel.HAVE_NUMBA:
-        monkeypatch.setattr(_kernel, "_residual", _kernel._residual.py_func)
-        monkeypatch.setattr(_kernel, "_contract", _kernel._contract.py_func)
-        monkeypatch.setattr(_kernel, "_solve_small", _kernel._solve_small.py_func)
+    if compiled.HAVE_NUMBA:
+        monkeypatch.setattr(compiled, "_residual", compiled._residual.py_func)
+        monkeypatch.setattr(compiled, "_contract", compiled._contract.py_func)
+        monkeypatch.setattr(compiled, "_solve_small", compiled._solve_small.py_func)
     slow = march_mod._march_compiled(stepper, th0, 400 * system.dt, model.tensors.tip, None,
                                      None, 1, 1.0, 0.0, None,
-                                     kernel=_kernel.march_loop_python)
+                                     kernel=compiled.march_loop_python)
     np.testing.assert_allclose(slow.q, fast.q, rtol=1e-10, atol=1e-14)
     a, th = np.zeros(system.n_aero), th0.copy()
     for _ in range(400):

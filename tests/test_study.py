@@ -15,9 +15,9 @@ import pytest
 from typer.testing import CliRunner
 
 import flagflutter
-from flagflutter.analysis.modes import run_modes
 from flagflutter.case import Case, case_with
 from flagflutter.cli import app
+from flagflutter.linear.natural_modes import run_modes
 from flagflutter.study import StudyError, load_study, plot_study, study_from_dict, sweep
 
 xr = pytest.importorskip("xarray")

@@ -7,10 +7,10 @@ import math
 import numpy as np
 import pytest
 
-from flagflutter.analysis.eigen import dense_growth_rate, in_vacuo_guesses, newton_root
 from flagflutter.case import Case, case_with
 from flagflutter.errors import InputError
-from flagflutter.system import build_model
+from flagflutter.linear.eigen import dense_growth_rate, in_vacuo_guesses, newton_root
+from flagflutter.linear.system import build_model
 
 SMALL = {"lattice.chordwise": 16, "lattice.wake_rows": 11, "lattice.spanwise": 3}
 

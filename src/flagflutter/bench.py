@@ -6,12 +6,12 @@ On the built-in case (or any case) it times, each as the median of ``repeat`` ru
 * one dense eigen-solve of the coupled transition matrix (Eq. 24 at U = 27.7 m/s), the unit
   in which the flutter solve is judged;
 * one flutter solve of the full model (Eq. 24) and of the reduced model (Eq. 25, Ra = 11),
-  each on a freshly assembled model (:func:`~flagflutter.analysis.flutter.run_flutter`);
+  each on a freshly assembled model (:func:`~flagflutter.linear.flutter.run_flutter`);
 * a nonlinear march of ``march_s`` (20 s) of the full model and of the reduced model
   (stiffness nonlinearity at U = 1.017 U_f from the flutter mode, dt = dx / U), in wall
   seconds per simulated second;
-* a forced-response sweep (:func:`~flagflutter.analysis.forced.run_forced`);
-* the paper's *direct* algorithm (:mod:`flagflutter.analysis.direct`: the whole coupled
+* a forced-response sweep (:func:`~flagflutter.cubic.forced.run_forced`);
+* the paper's *direct* algorithm (:mod:`flagflutter.cubic.direct`: the whole coupled
   system assembled and solved at every step) for ``direct_steps`` steps from the same state as
   the fast march of the full model, reporting the speed-up of the fast path per step and the
   largest difference between the two trajectories (relative to the largest |q|);
@@ -39,8 +39,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .case import Case, apply_overrides
-from .errors import InputError
+from flagflutter.case import Case, apply_overrides
+from flagflutter.errors import InputError
 
 __all__ = ["BenchResult", "run_bench", "FINE_LATTICE"]
 
@@ -146,8 +146,8 @@ def _peak_rss_mib() -> float:
 
 def _fine_lattice_child(overrides: list[str]) -> dict:
     """Run in a child process: one flutter solve on the fine lattice, time and peak RSS."""
-    from .analysis.flutter import run_flutter
-    from .system import build_model
+    from flagflutter.linear.flutter import run_flutter
+    from flagflutter.linear.system import build_model
 
     base = _peak_rss_mib()
     case = apply_overrides(Case(), overrides)
@@ -186,7 +186,7 @@ def _fine_lattice(overrides: list[str], repeat: int) -> list[dict]:
 
 
 def _machine(load_before: tuple[float, float, float]) -> dict:
-    from .analysis import _kernel
+    from flagflutter.cubic import compiled
 
     return {
         "platform": platform.platform(),
@@ -194,7 +194,7 @@ def _machine(load_before: tuple[float, float, float]) -> dict:
         "cpu_count": os.cpu_count(),
         "python": platform.python_version(),
         "numpy": np.__version__,
-        "numba": _kernel.HAVE_NUMBA,
+        "numba": compiled.HAVE_NUMBA,
         "openblas_num_threads": os.environ.get("OPENBLAS_NUM_THREADS"),
         "load_average_before": list(load_before),
         "load_average_after": list(os.getloadavg()),
@@ -236,13 +236,13 @@ def run_bench(
     -------
     BenchResult
     """
-    from .aero.uvlm import DiscreteAeroModel
-    from .analysis.direct import direct_march
-    from .analysis.flutter import run_flutter
-    from .analysis.forced import run_forced
-    from .analysis.march import march
-    from .structure.nonlinear import NonlinearTerms
-    from .system import build_model
+    from flagflutter.aero.uvlm import DiscreteAeroModel
+    from flagflutter.cubic.direct import direct_march
+    from flagflutter.cubic.forced import run_forced
+    from flagflutter.cubic.march import march
+    from flagflutter.linear.flutter import run_flutter
+    from flagflutter.linear.system import build_model
+    from flagflutter.structure.cubic_terms import NonlinearTerms
 
     if not 1 <= int(repeat) <= 20:
         raise InputError(f"repeat: must be in [1, 20] (got {repeat})")

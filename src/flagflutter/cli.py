@@ -347,7 +347,7 @@ def case_check(case: CaseArg = None, overrides: SetOpt = None, as_json: JsonOpt 
 def modes(case: CaseArg = None, overrides: SetOpt = None, as_json: JsonOpt = False) -> None:
     """Natural frequencies and mode shapes of the plate in vacuo."""
     c = _case(case, overrides)
-    run_modes = _function("flagflutter.analysis.modes", "run_modes")
+    run_modes = _function("flagflutter.linear.natural_modes", "run_modes")
     _stderr().print(f"modes: case '{c.name}', n_x = {c.model.modes}")
     with _stdout_to_stderr():
         result = run_modes(c)
@@ -387,7 +387,7 @@ def flutter(
         )
     if rom_modes < 1:
         raise InputError(f"--rom-modes: must be >= 1 (got {rom_modes})")
-    run_flutter = _function("flagflutter.analysis.flutter", "run_flutter")
+    run_flutter = _function("flagflutter.linear.flutter", "run_flutter")
     rom = f", {rom_modes} aerodynamic modes" if aero is AeroModel.ROM else ""
     _stderr().print(
         f"flutter: case '{c.name}', aero {aero.value}{rom}, U in [{speed_min:g}, {speed_max:g}] m/s"
@@ -596,7 +596,7 @@ def lco(
         values = _speed_list(speeds)
         if save is not None and save.suffix.lower() != ".csv":
             raise InputError(f"--save: a sweep is saved as .csv (got '{save}')")
-        lco_sweep = _function("flagflutter.analysis.lco", "lco_sweep")
+        lco_sweep = _function("flagflutter.cubic.lco", "lco_sweep")
         rows: list[dict] = []
 
         def keep(result: Any) -> None:
@@ -619,7 +619,7 @@ def lco(
         return
     if save is not None and save.suffix.lower() not in (".nc", ".csv"):
         raise InputError(f"--save: the file must end in .nc or .csv (got '{save}')")
-    run_lco = _function("flagflutter.analysis.lco", "run_lco")
+    run_lco = _function("flagflutter.cubic.lco", "run_lco")
     _stderr().print(f"lco: case '{c.name}', aero {aero.value}, nonlinearity {nonlinearity.value}")
     with _stdout_to_stderr(), _progress(not as_json, "time marching") as advance:
         cb = None if advance is None else (lambda f: advance(int(1000 * f), 1000))
@@ -644,7 +644,7 @@ def _lco_large_amplitude(c: Case, *, speed: float | None, speeds: str | None, di
                          initial_amplitude: float, save: Path | None, checkpoint: Path | None,
                          plot: Path | None, as_json: bool) -> None:
     """``flagflutter lco --model large-amplitude`` (docs/large_amplitude_cli.md)."""
-    la = "flagflutter.analysis.large_amplitude_lco"
+    la = "flagflutter.large_amplitude.lco"
     options = dict(aerodynamics=aerodynamics, structure=structure,
                    duration=3.0 if duration is None else duration,
                    initial_amplitude=initial_amplitude)
@@ -781,7 +781,7 @@ def branches(
         raise InputError(f"--plot: the file must end in .png, .svg or .pdf (got '{plot}')")
     if rom_modes < 1:
         raise InputError(f"--rom-modes: must be >= 1 (got {rom_modes})")
-    run_branches = _function("flagflutter.analysis.branches", "run_branches")
+    run_branches = _function("flagflutter.cubic.branches", "run_branches")
     _stderr().print(f"branches: case '{c.name}', aero {aero.value}, nonlinearity "
                     f"{nonlinearity.value}, H = {harmonics}")
     with _stdout_to_stderr(), _progress(not as_json, "continuation") as advance:
@@ -845,7 +845,7 @@ def forced(
     c = _case(case, overrides)
     if save is not None and save.suffix.lower() not in (".nc", ".csv"):
         raise InputError(f"--save: the file must end in .nc or .csv (got '{save}')")
-    run_forced = _function("flagflutter.analysis.forced", "run_forced")
+    run_forced = _function("flagflutter.cubic.forced", "run_forced")
     _stderr().print(
         f"forced: case '{c.name}', amplitude {amplitude:g}, {start:g}-{stop:g} Hz step {step:g}, "
         f"{direction.value}, nonlinearity {nonlinearity.value}, dwell {dwell:g} s"

@@ -35,7 +35,7 @@ from typing import Literal
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .errors import InputError
+from flagflutter.errors import InputError
 
 __all__ = [
     "ABSOLUTE_DECAY_FLOOR",

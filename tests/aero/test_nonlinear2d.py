@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from flagflutter.aero.nonlinear2d import VortexSheet2D, WakeOptions, induced
+from flagflutter.aero.nonlinear.sheet2d import VortexSheet2D, WakeOptions, induced
 from flagflutter.aero.rigid import heave_response
 from flagflutter.errors import InputError
 

@@ -16,9 +16,9 @@ import pytest
 
 from flagflutter.aero.kernel import segment_velocity, semi_infinite_velocity
 from flagflutter.aero.lattice import Lattice
-from flagflutter.aero.nonlinear3d import BodyPoints, RingSheet3D, Wake3DOptions
+from flagflutter.aero.nonlinear.ring_kernel import ring_velocities
+from flagflutter.aero.nonlinear.rings3d import BodyPoints, RingSheet3D, Wake3DOptions
 from flagflutter.aero.rigid import steady_lift_slope
-from flagflutter.aero.ring_kernel import ring_velocities
 from flagflutter.aero.uvlm import DiscreteAeroModel
 from flagflutter.errors import InputError
 

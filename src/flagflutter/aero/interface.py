@@ -36,7 +36,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from .lattice import Lattice
+from flagflutter.aero.lattice import Lattice
 
 __all__ = ["ModalInterface", "modal_interface"]
 

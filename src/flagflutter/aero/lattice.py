@@ -26,7 +26,7 @@ from functools import cached_property
 import numpy as np
 from numpy.typing import NDArray
 
-from .kernel import horseshoe_downwash, vortex_2d_downwash
+from flagflutter.aero.kernel import horseshoe_downwash, vortex_2d_downwash
 
 __all__ = ["Lattice", "influence_matrix", "influence_matrix_direct", "symmetric_strip_basis"]
 

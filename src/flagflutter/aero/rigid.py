@@ -18,9 +18,9 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.special import hankel2
 
-from ..errors import InputError
-from .lattice import Lattice, influence_matrix
-from .uvlm import harmonic_circulation
+from flagflutter.aero.lattice import Lattice, influence_matrix
+from flagflutter.aero.uvlm import harmonic_circulation
+from flagflutter.errors import InputError
 
 __all__ = [
     "SteadyLiftResult",

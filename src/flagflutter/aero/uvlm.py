@@ -35,7 +35,7 @@ from functools import cached_property
 import numpy as np
 from numpy.typing import NDArray
 
-from .lattice import Lattice, influence_matrix
+from flagflutter.aero.lattice import Lattice, influence_matrix
 
 __all__ = [
     "DiscreteAeroModel",

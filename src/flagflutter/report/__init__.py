@@ -7,6 +7,6 @@ the paper and the experiment are read from ``data/paper_reference.toml`` (:mod:`
 
 from __future__ import annotations
 
-from .reproduce import ReproduceResult, StageTiming, reproduce
+from flagflutter.report.reproduce import ReproduceResult, StageTiming, reproduce
 
 __all__ = ["ReproduceResult", "StageTiming", "reproduce"]

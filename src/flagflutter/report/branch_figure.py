@@ -120,7 +120,7 @@ def save_branch_figure(path: Path, branches: Sequence[dict], *, marches: Sequenc
 
 
 def branch_dict(result, label: str | None = None) -> dict:
-    """The plotting dict of a :class:`~flagflutter.analysis.branches.BranchResult`."""
+    """The plotting dict of a :class:`~flagflutter.cubic.branches.BranchResult`."""
     d = result.arrays()
     d.update(
         label=label or f"{LABELS.get(result.nonlinearity, result.nonlinearity)} "

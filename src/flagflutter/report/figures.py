@@ -609,7 +609,7 @@ def fig_runaway(data, nums, refs, out):
 
 
 def fig_branches(data, nums, refs, out):
-    from .branch_figure import CREDIBLE_SLOPE_RAD, draw_branches
+    from flagflutter.report.branch_figure import CREDIBLE_SLOPE_RAD, draw_branches
 
     fig, axes = _figure(11.0, 5.2, 1, 2)
     aero = "rom"  # beside the ROM time-marching sweeps of the same model
@@ -648,7 +648,7 @@ def fig_branches(data, nums, refs, out):
 
 def fig_large_amplitude(data, nums, refs, out):
     """The precomputed large-amplitude sweeps; None (no figure) without them."""
-    from .large_amplitude_figure import draw_large_amplitude
+    from flagflutter.report.large_amplitude_figure import draw_large_amplitude
 
     variants = {}
     for k in range(1, 1 + len(nums.get("large_amplitude_variants") or [])):

@@ -33,7 +33,7 @@ LEG_STYLE = {"up": dict(marker="^", ls="-", filled=True),
 
 def experiment_marks() -> dict[str, Any]:
     """The experiment's speeds (m/s) from the reference file."""
-    from .reference import reference_value
+    from flagflutter.report.reference import reference_value
 
     small = [float(v) for v in reference_value("experiment_small_lco_speeds_m_s")]
     return {"jump_speed_m_s": float(reference_value("experiment_jump_speed_m_s")),
@@ -63,7 +63,7 @@ def draw_large_amplitude(axes: Sequence, variants: Mapping[str, Sequence[Any]], 
     ----------
     axes : (Axes, Axes)
     variants : mapping
-        Label -> results in run order (:class:`~flagflutter.analysis.large_amplitude_lco.
+        Label -> results in run order (:class:`~flagflutter.large_amplitude.lco.
         LargeAmplitudeLcoResult` or their ``to_dict()``/``summary()`` dicts: ``speed_m_s``,
         ``direction``, ``outcome``, ``rms_tip_w_over_l``, ``frequency_hz``).
     flutter_speed_m_s : float, optional

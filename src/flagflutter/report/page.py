@@ -15,8 +15,8 @@ import math
 from pathlib import Path
 from typing import Any
 
-from .cache import jsonable
-from .reference import CITATION, Reference
+from flagflutter.report.cache import jsonable
+from flagflutter.report.reference import CITATION, Reference
 
 __all__ = ["COMPARISONS", "build_summary", "write_page", "write_summary"]
 
@@ -770,7 +770,7 @@ SETTINGS_NOTES = {
     False: ("<b>Full run.</b> Forced sweeps in steps of 0.1 Hz (the paper's) with 5 s per "
             "frequency, the last second measured (paper: about 20 s; after a step the response "
             "settles to 0.1 % within about 3 s except near a jump, see "
-            "flagflutter.analysis.forced), LCO runs of 30 s at 30 m/s and 1.017 U_f with the ROM "
+            "flagflutter.cubic.forced), LCO runs of 30 s at 30 m/s and 1.017 U_f with the ROM "
             "and the full model, LCO sweeps every 0.25 m/s for 20 s each for n_x = 2-5, lattice "
             "convergence up to 240 x 20."),
 }
@@ -830,7 +830,7 @@ def _sec_refs(pg: Page) -> None:
 def write_page(path: Path, *, data, nums, refs, summary, figures, failed, files, case_toml,
                quick, stage_info, timings, total_seconds, precomputed) -> None:
     """Write ``index.html``."""
-    from .. import __version__
+    from flagflutter import __version__
 
     pg = Page(nums, refs, figures, failed)
     pg.options = {spec.id: dict(spec.options) for spec, _meta in stage_info}

@@ -28,11 +28,11 @@ from multiprocessing import get_context
 from pathlib import Path
 from typing import Any
 
-from .. import __version__
-from ..case import Case, case_to_toml
-from .cache import StageCache, StageOutput, jsonable, stage_key
-from .reference import load_reference
-from .stages import StageSpec, plan, run_stage_function
+from flagflutter import __version__
+from flagflutter.case import Case, case_to_toml
+from flagflutter.report.cache import StageCache, StageOutput, jsonable, stage_key
+from flagflutter.report.reference import load_reference
+from flagflutter.report.stages import StageSpec, plan, run_stage_function
 
 __all__ = ["ReproduceResult", "StageTiming", "reproduce"]
 
@@ -109,7 +109,7 @@ def _run_and_store(spec: StageSpec, case: Case, root: str, key: str) -> float:
 def _draw(keys: list[str], entries: list[tuple[str, str]], root: str, out: str):
     """Worker: draw the figures ``keys`` from the cached stages ``entries``."""
     _worker_env()
-    from .figures import draw_all
+    from flagflutter.report.figures import draw_all
 
     data, nums = _load_entries(StageCache(root), entries)
     return draw_all(data, nums, load_reference(), Path(out), keys=keys)
@@ -168,7 +168,7 @@ def reproduce(
     -------
     ReproduceResult
     """
-    from .page import write_page, write_summary
+    from flagflutter.report.page import write_page, write_summary
 
     t_start = time.perf_counter()
     case = case if case is not None else Case()
@@ -268,7 +268,7 @@ def _stored_seconds(cache: StageCache, stage: str, key: str) -> float | None:
 
 
 def _draw_figures(entries, cache: StageCache, fig_dir: Path, jobs: int):
-    from .figures import FIGURES
+    from flagflutter.report.figures import FIGURES
 
     keys = [k for k, _ in FIGURES]
     if jobs == 1:

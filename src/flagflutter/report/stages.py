@@ -20,9 +20,9 @@ from typing import Any
 
 import numpy as np
 
-from ..case import Case, case_with
-from .cache import StageOutput
-from .reference import reference_value
+from flagflutter.case import Case, case_with
+from flagflutter.report.cache import StageOutput
+from flagflutter.report.reference import reference_value
 
 __all__ = ["STAGES", "StageSpec", "plan", "run_stage_function"]
 
@@ -45,7 +45,7 @@ def _var(dims, values, units: str, long_name: str):
 
 
 def _flutter(case: Case, model, aero: str, rom_modes: int = 11, points: int = 23):
-    from ..analysis.flutter import run_flutter
+    from flagflutter.linear.flutter import run_flutter
 
     return run_flutter(case, aero=aero, rom_modes=rom_modes, model=model,
                        speed_range=FLUTTER_RANGE, points=points)
@@ -64,7 +64,7 @@ def _num(x: Any) -> float | None:
 
 def stage_modes(case: Case) -> StageOutput:
     """In-vacuo natural frequencies, mode shapes and backbone coefficients."""
-    from ..analysis.modes import run_modes
+    from flagflutter.linear.natural_modes import run_modes
 
     r = run_modes(case)
     p = case.plate
@@ -85,7 +85,7 @@ def stage_modes(case: Case) -> StageOutput:
 
 def stage_lattice(case: Case) -> StageOutput:
     """Geometry of the vortex lattice (plan view: support, panel, wake, vortices, points)."""
-    from ..system import lattice_of
+    from flagflutter.linear.system import lattice_of
 
     lat = lattice_of(case)
     xr = _xr()
@@ -147,8 +147,8 @@ def _mode_numbers(prefix: str, r) -> dict[str, Any]:
 def stage_flutter(case: Case, *, speed_min: float, speed_max: float, points: int,
                   rom_modes: int) -> StageOutput:
     """Linear flutter of the full model (Eq. 24) and the ROM (Eq. 25): paper Fig. 4."""
-    from ..analysis.flutter import run_flutter
-    from ..system import build_model
+    from flagflutter.linear.flutter import run_flutter
+    from flagflutter.linear.system import build_model
 
     model = build_model(case)
     out = StageOutput()
@@ -168,7 +168,7 @@ def stage_flutter(case: Case, *, speed_min: float, speed_max: float, points: int
 def stage_flutter_nx(case: Case, *, modes: list[int], rom_modes: int,
                      aeros: tuple[str, ...] = ("full", "rom")) -> StageOutput:
     """Flutter speed and frequency against the number of structural modes: paper Fig. 5."""
-    from ..system import build_model
+    from flagflutter.linear.system import build_model
 
     rows: dict[str, list] = {k: [] for k in ("uf_full", "ff_full", "uf_rom", "ff_rom")}
     for n in modes:
@@ -224,10 +224,10 @@ def stage_convergence(case: Case, *, factors: list[float]) -> StageOutput:
     Level ``f`` has ``round(f * chordwise)`` elements along the chord and as many wake rows
     (wake length kept in chords), and ``ceil(f * spanwise)`` strips. The paper-lattice flutter
     point predicts each finer one, corrected on the wake-condensed exact model
-    (:func:`~flagflutter.analysis.flutter.refine_flutter`).
+    (:func:`~flagflutter.linear.flutter.refine_flutter`).
     """
-    from ..analysis.flutter import refine_flutter
-    from ..system import build_model
+    from flagflutter.linear.flutter import refine_flutter
+    from flagflutter.linear.system import build_model
 
     base = _flutter(case, build_model(case), "full")
     if base.flutter_speed_m_s is None:
@@ -278,8 +278,8 @@ def stage_convergence(case: Case, *, factors: list[float]) -> StageOutput:
 def stage_aero2d(case: Case, *, factors: list[float], speed_min: float, speed_max: float,
                  points: int) -> StageOutput:
     """The paper's "two-dimensional theory": infinite span, same chordwise lattice, refined."""
-    from ..analysis.flutter import refine_flutter, run_flutter
-    from ..system import build_model
+    from flagflutter.linear.flutter import refine_flutter, run_flutter
+    from flagflutter.linear.system import build_model
 
     c2 = case_with(case, **{"model.aerodynamics": "2d"})
     r = run_flutter(c2, aero="full", model=build_model(c2), speed_range=(speed_min, speed_max),
@@ -317,7 +317,7 @@ def stage_forced(case: Case, *, nonlinearity: str, amplitude: float, start_hz: f
                  stop_hz: float, step_hz: float, dwell_s: float, measure_s: float, dt: float,
                  decimate: int) -> StageOutput:
     """Forced response in vacuo, one structural variant: paper Fig. 3."""
-    from ..analysis.forced import run_forced
+    from flagflutter.cubic.forced import run_forced
 
     r = run_forced(case, amplitude=amplitude, start_hz=start_hz, stop_hz=stop_hz,
                    step_hz=step_hz, dwell_s=dwell_s, measure_s=measure_s, dt=dt,
@@ -339,7 +339,7 @@ def stage_forced(case: Case, *, nonlinearity: str, amplitude: float, start_hz: f
 
 def _lco_dataset(r, decimate: int, spectrum_s: float):
     """Decimated history, chordwise r.m.s. and FFT of one LCO run."""
-    from .. import post
+    from flagflutter import post
 
     ds = r.to_dataset()
     h = r.history
@@ -399,8 +399,8 @@ def stage_lco_points(case: Case, *, aero: str, rom_modes: int, nonlinearities: l
                      speed: float, speed_ratio: float, duration: float, decimate: int,
                      spectrum_s: float) -> StageOutput:
     """LCO at the paper's speed (30 m/s) and at the same U / U_f, each variant: Figs. 15, 16, 18."""
-    from ..analysis.lco import run_lco
-    from ..system import build_model
+    from flagflutter.cubic.lco import run_lco
+    from flagflutter.linear.system import build_model
 
     model = build_model(case)
     fl = _flutter(case, model, aero, rom_modes)
@@ -449,7 +449,7 @@ def _sweep_dataset(results):
 def stage_lco_sweep(case: Case, *, nx: int, nonlinearity: str, speeds: list[float],
                     directions: list[str], rom_modes: int, duration: float) -> StageOutput:
     """LCO amplitude and frequency against speed (ROM), one n_x: Figs. 17, 19, 20."""
-    from ..analysis.lco import lco_sweep
+    from flagflutter.cubic.lco import lco_sweep
 
     c = case_with(case, **{"model.modes": int(nx)})
     results = []
@@ -478,8 +478,8 @@ def stage_lco_runaway(case: Case, *, nonlinearities: list[str], speeds: list[flo
     """Variants with the inertia nonlinearity: independent runs against speed (each from the
     flutter mode at w/L = 0.01) and the subcritical probe below U_f (growing initial amplitude).
     """
-    from ..analysis.lco import run_lco
-    from ..system import build_model
+    from flagflutter.cubic.lco import run_lco
+    from flagflutter.linear.system import build_model
 
     model = build_model(case)
     fl = _flutter(case, model, "rom", rom_modes)
@@ -534,9 +534,9 @@ def stage_lco_runaway(case: Case, *, nonlinearities: list[str], speeds: list[flo
 def stage_branches(case: Case, *, aeros: list[str], nonlinearities: list[str], harmonics: int,
                    rom_modes: int, amplitude_max: float, max_points: int = 120) -> StageOutput:
     """Limit-cycle branches by harmonic balance and continuation (beyond the paper)."""
-    from ..analysis.branches import run_branches
-    from ..report.branch_figure import CREDIBLE_SLOPE_RAD
-    from ..system import build_model
+    from flagflutter.cubic.branches import run_branches
+    from flagflutter.linear.system import build_model
+    from flagflutter.report.branch_figure import CREDIBLE_SLOPE_RAD
 
     model = build_model(case)
     out = StageOutput()
@@ -632,7 +632,7 @@ def stage_large_amplitude(case: Case, *, path: str, sha256: str) -> StageOutput:
     import json
     from pathlib import Path
 
-    from ..case import case_to_toml
+    from flagflutter.case import case_to_toml
 
     raw = Path(path).read_bytes()
     doc = json.loads(raw)

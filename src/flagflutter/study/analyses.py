@@ -189,32 +189,32 @@ def _function(module: str, name: str) -> Callable[..., Any]:
 
 
 def _run_modes(case: Case, o: dict[str, Any]) -> Any:
-    return _function("flagflutter.analysis.modes", "run_modes")(case).to_dict()
+    return _function("flagflutter.linear.natural_modes", "run_modes")(case).to_dict()
 
 
 def _run_flutter(case: Case, o: dict[str, Any]) -> Any:
-    run = _function("flagflutter.analysis.flutter", "run_flutter")
+    run = _function("flagflutter.linear.flutter", "run_flutter")
     return run(case, aero=o["aero"], rom_modes=o["rom-modes"],
                speed_range=(o["speed-min"], o["speed-max"]), points=o["points"],
                tolerance=o["tolerance"]).to_dict()
 
 
 def _run_lco(case: Case, o: dict[str, Any]) -> Any:
-    run = _function("flagflutter.analysis.lco", "run_lco")
+    run = _function("flagflutter.cubic.lco", "run_lco")
     return run(case, speed=o.get("speed"), speed_ratio=o.get("speed-ratio"), aero=o["aero"],
                rom_modes=o["rom-modes"], nonlinearity=o["nonlinearity"],
                duration=o["duration"], initial_amplitude=o["initial-amplitude"]).to_dict()
 
 
 def _run_forced(case: Case, o: dict[str, Any]) -> Any:
-    run = _function("flagflutter.analysis.forced", "run_forced")
+    run = _function("flagflutter.cubic.forced", "run_forced")
     return run(case, amplitude=o["amplitude"], start_hz=o["start"], stop_hz=o["stop"],
                step_hz=o["step"], dwell_s=o["dwell"], nonlinearity=o["nonlinearity"],
                direction=o["direction"]).to_dict()
 
 
 def _run_branches(case: Case, o: dict[str, Any]) -> Any:
-    run = _function("flagflutter.analysis.branches", "run_branches")
+    run = _function("flagflutter.cubic.branches", "run_branches")
     return run(case, aero=o["aero"], rom_modes=o["rom-modes"], harmonics=o["harmonics"],
                nonlinearity=o["nonlinearity"], amplitude_max=o["amplitude-max"],
                max_points=o["max-points"], stability=o["stability"] == "yes").to_dict()

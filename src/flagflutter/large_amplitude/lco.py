@@ -1,9 +1,9 @@
 """Limit cycles of the large-amplitude model at one speed and in speed sweeps (issue 8, item 4).
 
 The large-amplitude model (geometrically exact plate + nonlinear vortex lattice,
-:func:`flagflutter.analysis.large_amplitude.march_large_amplitude`, 2D or 3D after
+:func:`flagflutter.large_amplitude.march.march_large_amplitude`, 2D or 3D after
 ``case.model.aerodynamics``) is marched at a speed and the trailing-edge history is measured
-as for the cubic model (:mod:`flagflutter.analysis.lco`): outcome by
+as for the cubic model (:mod:`flagflutter.cubic.lco`): outcome by
 :func:`flagflutter.post.classify`, r.m.s. and peak w/L, dominant frequency and growth rate of
 the steady part by :func:`flagflutter.post.steady_state`.
 
@@ -26,7 +26,7 @@ that a jump and a hysteresis band show if the model has them:
   at a larger amplitude could push it past an unstable cycle and fake a jump.
 
 ``direction="both"`` runs up, then back down from the top speed (the top speed is not run
-twice), as :func:`flagflutter.analysis.lco.lco_sweep`.
+twice), as :func:`flagflutter.cubic.lco.lco_sweep`.
 
 A sweep can be checkpointed to a folder: every finished speed is written there atomically
 (temporary file, fsync, rename), under a key that hashes the case, the options, the speed list
@@ -49,10 +49,10 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from .. import post
-from ..case import Case, case_to_toml
-from ..errors import InputError
-from .large_amplitude import AERODYNAMICS, STRUCTURES, LargeAmplitudeResult
+from flagflutter import post
+from flagflutter.case import Case, case_to_toml
+from flagflutter.errors import InputError
+from flagflutter.large_amplitude.march import AERODYNAMICS, STRUCTURES, LargeAmplitudeResult
 
 __all__ = [
     "CHECKPOINT_HISTORY_LIMIT",
@@ -95,7 +95,7 @@ DIRECTIONS = ("up", "down", "both")
 class LargeAmplitudeLcoResult:
     """Outcome of one large-amplitude run at one speed.
 
-    Field names follow :class:`flagflutter.analysis.lco.LcoResult` where they mean the same.
+    Field names follow :class:`flagflutter.cubic.lco.LcoResult` where they mean the same.
 
     Attributes
     ----------
@@ -328,7 +328,7 @@ def check_options(speeds: Sequence[float] = (), *, aerodynamics: str = "nonlinea
 
 
 def _default_marcher() -> Marcher:
-    from .large_amplitude import march_large_amplitude
+    from flagflutter.large_amplitude.march import march_large_amplitude
 
     return march_large_amplitude
 
@@ -395,7 +395,7 @@ def run_large_amplitude_lco(
     progress : callable, optional
         Fraction of the march done, 0..1.
     marcher : callable, optional
-        Replaces :func:`~flagflutter.analysis.large_amplitude.march_large_amplitude` (same
+        Replaces :func:`~flagflutter.large_amplitude.march.march_large_amplitude` (same
         signature; for tests).
     **march_options
         ``record_every``, ``tol``, ``max_coupling``, ``max_tip`` and the wake options of the
@@ -499,7 +499,7 @@ class _Checkpoint:
         return self.folder / f"{index:04d}.json"
 
     def start(self) -> None:
-        from ..study.store import atomic_write
+        from flagflutter.study.store import atomic_write
 
         self.folder.mkdir(parents=True, exist_ok=True)
         for tmp in self.folder.glob(".*.tmp"):  # leftovers of a run killed while writing
@@ -523,7 +523,7 @@ class _Checkpoint:
             return None
 
     def write(self, index: int, result: LargeAmplitudeLcoResult) -> None:
-        from ..study.store import atomic_write
+        from flagflutter.study.store import atomic_write
 
         small = result.t is not None and result.t.size <= CHECKPOINT_HISTORY_LIMIT
         record = {"key": self.key, "index": index, "result": result.to_dict(history=small)}
@@ -589,7 +589,7 @@ def large_amplitude_sweep(
     reseed_below : float, optional
         Re-seeding floor of the last-window r.m.s. trailing-edge w/L (nondimensional).
     marcher : callable, optional
-        Replaces :func:`~flagflutter.analysis.large_amplitude.march_large_amplitude`.
+        Replaces :func:`~flagflutter.large_amplitude.march.march_large_amplitude`.
     **options
         Passed to :func:`run_large_amplitude_lco` (aerodynamics, structure, duration,
         initial_amplitude, initial_state, window_s, rtol and the marcher's options).

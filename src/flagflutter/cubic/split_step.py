@@ -20,7 +20,7 @@ convects) and the rows of C1 (the old force). With y = Y a_C those functionals (
 rows), one step is, with u = (y, a_D, a_D'),
 
     b      = K_t theta - Z u (+ h Q_ext)            right-hand side of the structural rows
-    S theta' + [g(theta'); 0] = b                   Newton, structural size (see _kernel)
+    S theta' + [g(theta'); 0] = b                   Newton, structural size (see compiled)
     y'     = Y_g theta' + Y_h theta + W u,
 
 with S = D2 + C2_C M^{-1} E2_C, K_t = -(D1 + C2_C M^{-1} E1_C), and Z, W, Y_g, Y_h constant
@@ -40,7 +40,7 @@ import numpy as np
 import scipy.linalg as sla
 from numpy.typing import NDArray
 
-from ..system import DiscreteSystem
+from flagflutter.linear.system import DiscreteSystem
 
 __all__ = ["SplitStep", "split_step"]
 

@@ -12,9 +12,10 @@ eliminated structural problem of the full model (Eq. 24) is
 
     F(z) = z D2 + D1 + (z C2_b + C1_b) [K_bb + K_w(z)]^{-1} E_b.
 
-This is the same F(z) as :meth:`flagflutter.system.DiscreteSystem.structural_matrix` of the full
-model (checked in the tests), at a cost set by the body size alone: it is how the package solves
-flutter of fine lattices (thousands of bound vortices) whose dense pencil would not fit.
+This is the same F(z) as
+:meth:`flagflutter.linear.system.DiscreteSystem.structural_matrix` of the full model (checked in
+the tests), at a cost set by the body size alone: it is how the package solves flutter of fine
+lattices (thousands of bound vortices) whose dense pencil would not fit.
 """
 
 from __future__ import annotations
@@ -26,8 +27,8 @@ import numpy as np
 import scipy.linalg as sla
 from numpy.typing import NDArray
 
-from .aero.kernel import horseshoe_downwash, vortex_2d_downwash
-from .aero.lattice import Lattice, symmetric_strip_basis
+from flagflutter.aero.kernel import horseshoe_downwash, vortex_2d_downwash
+from flagflutter.aero.lattice import Lattice, symmetric_strip_basis
 
 __all__ = ["CondensedKernel", "CondensedSystem", "wake_transfer_derivative"]
 
@@ -146,7 +147,7 @@ class CondensedSystem:
     """Full-model eliminated structural problem F(z) theta = 0 at one speed (wake condensed).
 
     Offers the same ``dt`` / ``structural_matrix_and_derivative`` interface as
-    :class:`flagflutter.system.DiscreteSystem`, so the eigenvalue tracking accepts either.
+    :class:`flagflutter.linear.system.DiscreteSystem`, so the eigenvalue tracking accepts either.
 
     Attributes
     ----------

@@ -7,7 +7,7 @@ Re(s), s = ln(z) / dt, crosses zero, found by Brent's method to a stated toleran
 off the grid), and checked by a dense eigen-solve of the whole pencil.
 
 The full model is tracked through its exact wake-condensed z-domain form
-(:mod:`flagflutter.transfer`, body-sized solves), the ROM through its small dense pencil.
+(:mod:`flagflutter.linear.transfer`, body-sized solves), the ROM through its small dense pencil.
 """
 
 from __future__ import annotations
@@ -20,18 +20,18 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.optimize import brentq
 
-from ..case import Case
-from ..errors import InputError
-from ..structure.modes import mode_shapes
-from ..system import AeroelasticModel, DiscreteSystem, build_model
-from .eigen import (
+from flagflutter.case import Case
+from flagflutter.errors import InputError
+from flagflutter.linear.eigen import (
     BranchRoot,
     dense_growth_rate,
     in_vacuo_guesses,
     newton_root,
     track_branches,
 )
-from .factored import factored_system
+from flagflutter.linear.factored import factored_system
+from flagflutter.linear.system import AeroelasticModel, DiscreteSystem, build_model
+from flagflutter.structure.modes import mode_shapes
 
 DENSE_CHECK_MAX = 2500  # largest aerodynamic size (vortices) for the dense verification solve
 
@@ -222,7 +222,7 @@ def run_flutter(
     solver : {"factored", "condensed"}
         How the full model's F(z) is evaluated: from one factorisation of the body kernel
         with the low-rank wake term by Woodbury (:mod:`.factored`, default), or with an LU of
-        the condensed body matrix at every trial z (:mod:`flagflutter.transfer`). The two are
+        the condensed body matrix at every trial z (:mod:`flagflutter.linear.transfer`). The two are
         the same F(z) to round-off; the first is ~10x faster. Ignored for the ROM.
 
     Returns
@@ -434,8 +434,8 @@ def refine_flutter(
     ----------
     system_at : callable
         U -> object with ``dt`` and ``structural_matrix_and_derivative`` (a
-        :class:`~flagflutter.system.DiscreteSystem` or
-        :class:`~flagflutter.transfer.CondensedSystem`).
+        :class:`~flagflutter.linear.system.DiscreteSystem` or
+        :class:`~flagflutter.linear.transfer.CondensedSystem`).
     speed_guess : float
         Predicted U_f, m/s.
     s_guess : complex

@@ -1,6 +1,6 @@
 """Implicit midpoint time integration of the exact elastica in canonical variables.
 
-The Hamiltonian of :class:`flagflutter.structure.elastica.Elastica` is
+The Hamiltonian of :class:`flagflutter.structure.elastica.plate.Elastica` is
 ``H(a, p) = 1/2 p^T M(a)^-1 p + 1/2 a^T K a`` with ``p = M(a) adot``. The implicit midpoint rule
 in ``(a, p)`` (Hairer, Lubich & Wanner 2006, *Geometric Numerical Integration*, Sec. VI.3),
 
@@ -32,7 +32,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from flagflutter.errors import InputError
-from flagflutter.structure.elastica import Elastica
+from flagflutter.structure.elastica.plate import Elastica
 
 __all__ = ["ElasticaMarch", "march_elastica"]
 

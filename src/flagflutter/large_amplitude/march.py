@@ -1,13 +1,13 @@
 """Large-amplitude aeroelastic time march in 2D: exact plate + nonlinear vortex lattice (issue 8).
 
 A first coupled model beyond the cubic expansion, infinite span: the geometrically exact
-inextensible plate (:mod:`flagflutter.structure.elastica`, rotation-angle Ritz model) behind the
-rigid support, in the 2D nonlinear vortex lattice that follows the deformed plate and sheds its
-wake from the actual trailing edge (:mod:`flagflutter.aero.nonlinear2d`).
+inextensible plate (:mod:`flagflutter.structure.elastica.plate`, rotation-angle Ritz model)
+behind the rigid support, in the 2D nonlinear vortex lattice that follows the deformed plate and
+sheds its wake from the actual trailing edge (:mod:`flagflutter.aero.nonlinear.sheet2d`).
 
 Step t -> t + dt (dt = dx / U, the lattice's step; h = dt / tau):
 
-* structure, one step of :func:`~flagflutter.structure.elastica_march.march_elastica`
+* structure, one step of :func:`~flagflutter.structure.elastica.march.march_elastica`
   (implicit midpoint in canonical form) with the generalised force held: with p = M(a) adot,
   2 M(a_m) v_m - 2 p + h [K a_m - dT/da(a_m, v_m) + C v_m - Q] = 0, a' = a + h v_m,
   p' = 2 M(a_m) v_m - p, C = diag(2 zeta lambda_i^2) (the package's modal damping);
@@ -31,11 +31,11 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 
-from ..aero.nonlinear2d import PanelPoints, VortexSheet2D, WakeOptions
-from ..case import Case
-from ..errors import InputError
-from ..structure.elastica import Elastica, elastica
-from ..structure.elastica_march import march_elastica
+from flagflutter.aero.nonlinear.sheet2d import PanelPoints, VortexSheet2D, WakeOptions
+from flagflutter.case import Case
+from flagflutter.errors import InputError
+from flagflutter.structure.elastica.march import march_elastica
+from flagflutter.structure.elastica.plate import Elastica, elastica
 
 __all__ = ["LargeAmplitudeResult", "march_large_amplitude", "march_large_amplitude_2d"]
 
@@ -84,7 +84,7 @@ class _Stations:
     """
 
     def __init__(self, model: Elastica, s: Array, points: int = 48) -> None:
-        from ..structure.elastica import _basis_values
+        from flagflutter.structure.elastica.plate import _basis_values
 
         u, wu = np.polynomial.legendre.leggauss(points)
         self.w = 0.5 * wu
@@ -118,7 +118,7 @@ class _LinearStations:
     """
 
     def __init__(self, model: Elastica, s: Array) -> None:
-        from ..structure.modes import mode_shapes
+        from flagflutter.structure.modes import mode_shapes
 
         self.s = np.asarray(s, dtype=float)
         self.phi = mode_shapes(model.n_modes, self.s, 0)  # (n, m)
@@ -416,7 +416,7 @@ def march_large_amplitude(
                 raise InputError(f"{name}: only in the 3D large-amplitude model "
                                  "(model.aerodynamics = '3d')")
         return march_large_amplitude_2d(case, speed, duration, structure=structure, **options)
-    from .large_amplitude_3d import march_large_amplitude_3d
+    from flagflutter.large_amplitude.march3d import march_large_amplitude_3d
 
     return march_large_amplitude_3d(case, speed, duration, aerodynamics=aerodynamics,
                                     structure=structure, **options)

@@ -1,16 +1,16 @@
 """Large-amplitude aeroelastic time march in 3D: exact plate + nonlinear vortex-ring lattice.
 
 The finite-span model of issue 8: the geometrically exact inextensible plate
-(:mod:`flagflutter.structure.elastica`) behind the rigid support, spanwise uniform as in the
+(:mod:`flagflutter.structure.elastica.plate`) behind the rigid support, spanwise uniform as in the
 paper, in the 3D vortex-ring lattice that follows the deformed surface and sheds its wake from
-the actual trailing edge (:mod:`flagflutter.aero.nonlinear3d`). Either nonlinearity can be
+the actual trailing edge (:mod:`flagflutter.aero.nonlinear.rings3d`). Either nonlinearity can be
 switched off: ``structure="linear"`` (the paper's linear modal plate, small-slope kinematics)
 and ``aerodynamics="linear"`` (the planar lattice fed with the exact plate's normal velocity).
 Both off, the model is the paper's linear discrete-time model (Eq. 24) with the same lattice.
 
 Step t -> t + dt (dt = dx / U; h = dt / tau), monolithic: one nonlinear system in the
 structure's midpoint velocity v_m (n unknowns), the implicit midpoint rule in canonical form
-(as :func:`~flagflutter.structure.elastica_march.march_elastica`),
+(as :func:`~flagflutter.structure.elastica.march.march_elastica`),
 
     R(v_m) = 2 M(a_m) v_m - 2 p + h [K a_m - dT/da(a_m, v_m) + C v_m - Q(v_m)] = 0,
     a_m = a + h v_m / 2,  a' = a + h v_m,  p' = 2 M(a_m) v_m - p,  v' = M(a')^-1 p',
@@ -35,17 +35,17 @@ from collections.abc import Callable
 import numpy as np
 from numpy.typing import NDArray
 
-from ..aero.nonlinear3d import BodyPoints, RingSheet3D, Wake3DOptions
-from ..case import Case
-from ..errors import InputError
-from ..structure.elastica import Elastica, elastica
-from .large_amplitude import (
+from flagflutter.aero.nonlinear.rings3d import BodyPoints, RingSheet3D, Wake3DOptions
+from flagflutter.case import Case
+from flagflutter.errors import InputError
+from flagflutter.large_amplitude.march import (
     LargeAmplitudeResult,
     _check_run,
     _initial_state,
     _LinearStations,
     _Stations,
 )
+from flagflutter.structure.elastica.plate import Elastica, elastica
 
 __all__ = ["INTERFACES", "march_large_amplitude_3d", "Plate3D"]
 

@@ -36,14 +36,14 @@ import numpy as np
 import scipy.linalg as sla
 from numpy.typing import NDArray
 
-from .aero.interface import ModalInterface, modal_interface
-from .aero.lattice import Lattice
-from .aero.uvlm import DiscreteAeroModel
-from .case import Case
-from .errors import InputError
-from .structure.modes import mode_shapes
-from .structure.tensors import StructuralTensors, structural_tensors
-from .transfer import CondensedKernel, CondensedSystem
+from flagflutter.aero.interface import ModalInterface, modal_interface
+from flagflutter.aero.lattice import Lattice
+from flagflutter.aero.uvlm import DiscreteAeroModel
+from flagflutter.case import Case
+from flagflutter.errors import InputError
+from flagflutter.linear.transfer import CondensedKernel, CondensedSystem
+from flagflutter.structure.modes import mode_shapes
+from flagflutter.structure.tensors import StructuralTensors, structural_tensors
 
 __all__ = ["AeroelasticModel", "AeroEigenmodes", "DiscreteSystem", "build_model", "lattice_of"]
 
@@ -463,7 +463,7 @@ class AeroelasticModel:
 
     @cached_property
     def condensed_kernel(self) -> CondensedKernel:
-        """Body-sized, wake-condensed influence operators (see :mod:`flagflutter.transfer`)."""
+        """Body-sized, wake-condensed influence operators (:mod:`flagflutter.linear.transfer`)."""
         return CondensedKernel(self.lattice, self.case.lattice.wake_relaxation)
 
     @cached_property

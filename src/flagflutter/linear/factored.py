@@ -1,6 +1,6 @@
 """The full model's structural matrix F(z) from one factorisation of the body kernel.
 
-The wake-condensed full model (:mod:`flagflutter.transfer`) needs, at every trial z,
+The wake-condensed full model (:mod:`flagflutter.linear.transfer`) needs, at every trial z,
 
     F(z) = z D2 + D1 + (z C2_b + C1_b) K(z)^{-1} E_b,    K(z) = K_bb + V(z) S,
 
@@ -19,7 +19,7 @@ dY/dz = -K^{-1} dV S Y with K^{-1} dV = X_w' - X_w Phi^{-1} S X_w', X_w' = sum_k
 
 The speed enters only as scalars (the downwash velocity scale, the dynamic pressure and the
 step), so :class:`FactoredKernel` is built once per model and serves every speed. The result
-equals :class:`~flagflutter.transfer.CondensedSystem` to round-off (tested); it is what makes
+equals :class:`~flagflutter.linear.transfer.CondensedSystem` to round-off (tested); it is what makes
 branch tracking of the full model, and of lattices with thousands of vortices, cheap.
 """
 
@@ -31,9 +31,9 @@ import numpy as np
 import scipy.linalg as sla
 from numpy.typing import NDArray
 
-from ..errors import InputError
-from ..system import AeroelasticModel
-from ..transfer import CondensedKernel, wake_transfer_derivative
+from flagflutter.errors import InputError
+from flagflutter.linear.system import AeroelasticModel
+from flagflutter.linear.transfer import CondensedKernel, wake_transfer_derivative
 
 __all__ = ["FactoredKernel", "FactoredSystem", "factored_kernel", "factored_system",
            "wake_projection"]
@@ -65,7 +65,7 @@ class FactoredKernel:
 
 
 def wake_projection(ck: CondensedKernel) -> Array:
-    """:attr:`CondensedKernel.wake <flagflutter.transfer.CondensedKernel.wake>` by one BLAS
+    """:attr:`CondensedKernel.wake <flagflutter.linear.transfer.CondensedKernel.wake>` by one BLAS
     product (the same numbers to round-off; the einsum there is slow on fine lattices).
 
     Returns
@@ -115,7 +115,7 @@ def factored_kernel(model: AeroelasticModel) -> FactoredKernel:
 class FactoredSystem:
     """Full-model F(z) at one speed through :class:`FactoredKernel`.
 
-    Same interface as :class:`~flagflutter.transfer.CondensedSystem` (``dt``, ``n_struct``,
+    Same interface as :class:`~flagflutter.linear.transfer.CondensedSystem` (``dt``, ``n_struct``,
     ``structural_matrix_and_derivative``, ``structural_matrix``).
     """
 

@@ -2,7 +2,7 @@
 
 The coupled discrete-time system (z L2 + L1) x = 0 has one eigenvalue per aerodynamic state plus
 2 n structural ones. Eliminating the aerodynamic states gives the exact nonlinear eigenproblem
-of structural size (see :meth:`~flagflutter.system.DiscreteSystem.structural_matrix`)
+of structural size (see :meth:`~flagflutter.linear.system.DiscreteSystem.structural_matrix`)
 
     F(z) theta = 0,   F(z) = z D2 + D1 + (z C2 + C1) (z A2 + A1)^{-1} (z E2 + E1),
 
@@ -22,7 +22,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from ..system import DiscreteSystem
+from flagflutter.linear.system import DiscreteSystem
 
 __all__ = ["BranchRoot", "newton_root", "in_vacuo_guesses", "track_branches", "dense_growth_rate"]
 

@@ -4,7 +4,7 @@ Beyond the paper: the branch of limit cycles born at the flutter (Hopf) point is
 stable and unstable alike, through folds, so the criticality (supercritical or subcritical)
 and any hysteresis band are computed rather than inferred from time marching.
 
-* Equations: :class:`~flagflutter.analysis.harmonic_balance.HarmonicBalance` (exact discrete
+* Equations: :class:`~flagflutter.cubic.harmonic_balance.HarmonicBalance` (exact discrete
   aerodynamics of the full model or the ROM at z_j = exp(i j omega dt), H harmonics), plus the
   phase condition s_1(q_k) = 0 (no sine part in the first harmonic of the mode k that dominates
   the flutter eigenvector) and the pseudo-arclength condition t . (y - y_pred) = 0 on the
@@ -18,7 +18,7 @@ and any hysteresis band are computed rather than inferred from time marching.
   With the growth rate slope d Re(s)/dU the first Lyapunov coefficient of the amplitude equation
   dA/dt = Re(ds/dU)(U - U_h) A + l1 A^3 is l1 = -mu2 Re(ds/dU): negative is supercritical.
 * Stability: Floquet multipliers by Hill's method
-  (:func:`~flagflutter.analysis.harmonic_balance.hill_multipliers`) on the state-space system
+  (:func:`~flagflutter.cubic.harmonic_balance.hill_multipliers`) on the state-space system
   (for the full model the Hill problem carries its whole aerodynamic state); folds are where
   the speed along the branch turns.
 """
@@ -32,17 +32,17 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 
-from ..case import Case
-from ..errors import InputError
-from ..structure.nonlinear import Nonlinearity
-from ..system import AeroelasticModel, DiscreteSystem, build_model
-from .factored import factored_system
-from .harmonic_balance import (
+from flagflutter.case import Case
+from flagflutter.cubic.harmonic_balance import (
     HarmonicBalance,
     hill_multipliers,
     hill_vector_of_orbit,
     tip_rms,
 )
+from flagflutter.errors import InputError
+from flagflutter.linear.factored import factored_system
+from flagflutter.linear.system import AeroelasticModel, DiscreteSystem, build_model
+from flagflutter.structure.cubic_terms import Nonlinearity
 
 __all__ = [
     "BranchPoint",
@@ -513,7 +513,7 @@ class _Tracker:
     """Floquet multipliers of the full model followed along the branch (structural Hill).
 
     The Hill problem with the aerodynamics eliminated, T(mu) p = 0
-    (:func:`~flagflutter.analysis.harmonic_balance.structural_hill`), is solved by Newton's
+    (:func:`~flagflutter.cubic.harmonic_balance.structural_hill`), is solved by Newton's
     method for the phase multiplier (the check, exactly 1), the amplitude multiplier (seeded at
     the first point by the normal form, sigma = 2 l1 A^2) and one multiplier of each
     non-critical structural branch (seeded by its linear eigenvalue at the Hopf point); each
@@ -551,7 +551,7 @@ class _Tracker:
         return seeds
 
     def update(self, c: Array, om: float, system) -> tuple[float, float]:
-        from .harmonic_balance import amplitude_multiplier, refine_multiplier
+        from flagflutter.cubic.harmonic_balance import amplitude_multiplier, refine_multiplier
 
         seeds = self.roots if self.roots is not None else self._seeds(c, om, system)
         steps_per_period = 2 * math.pi / om / system.dt
@@ -578,7 +578,7 @@ class _Tracker:
 
 def _shape_stats(model: AeroelasticModel, coeffs: Array, basis) -> tuple[float, float]:
     """Peak |w(L)/L| and peak |w'| over the period (samples of the HB signal)."""
-    from ..structure.modes import mode_shapes
+    from flagflutter.structure.modes import mode_shapes
 
     n = model.n_modes
     qc = coeffs[n:]
@@ -654,7 +654,7 @@ def run_branches(
     -------
     BranchResult
     """
-    from .flutter import run_flutter
+    from flagflutter.linear.flutter import run_flutter
 
     case = case if case is not None else Case()
     aero = str(aero)

@@ -17,9 +17,9 @@ state the units of f0 (see ``scripts/forced_peaks.py`` for what the other readin
 
 Sweep (as in the paper): the excitation frequencies run from ``start_hz`` to ``stop_hz`` in
 steps of ``step_hz`` (or back down); at each frequency the structure-only trapezoidal step
-(:meth:`~flagflutter.system.AeroelasticModel.structure_only`, with the chosen
-:class:`~flagflutter.structure.nonlinear.Nonlinearity`) is marched by
-:func:`~flagflutter.analysis.march.march` for ``dwell_s`` seconds, continuing from the previous
+(:meth:`~flagflutter.linear.system.AeroelasticModel.structure_only`, with the chosen
+:class:`~flagflutter.structure.cubic_terms.Nonlinearity`) is marched by
+:func:`~flagflutter.cubic.march.march` for ``dwell_s`` seconds, continuing from the previous
 frequency's final state. Time is continuous over the whole sweep (each dwell starts at the
 cumulative time ``t0``) and so, by default, is the forcing *phase*: at a frequency change the
 phase carries on, ``phase(t) = phase_k + 2 pi f_k (t - t_k)``, so the force has no jump in
@@ -69,12 +69,12 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 
-from .. import post
-from ..case import Case
-from ..errors import InputError
-from ..structure.nonlinear import Nonlinearity, NonlinearTerms
-from ..system import AeroelasticModel, DiscreteSystem, build_model
-from .march import march
+from flagflutter import post
+from flagflutter.case import Case
+from flagflutter.cubic.march import march
+from flagflutter.errors import InputError
+from flagflutter.linear.system import AeroelasticModel, DiscreteSystem, build_model
+from flagflutter.structure.cubic_terms import Nonlinearity, NonlinearTerms
 
 __all__ = ["ForcedResult", "run_forced", "linear_tip_response", "sweep_frequencies"]
 
@@ -302,7 +302,7 @@ def linear_tip_response(
         w(L)/L = amplitude * sum_i phi_i(1)^2 / (omega_i^2 - Omega^2 + 2 i zeta omega_i Omega).
 
     With ``dt`` (s) the exact steady state of the discrete trapezoidal step with the force
-    sampled at t + dt/2 (as :func:`~flagflutter.analysis.march.march` does): with h = dt / tau
+    sampled at t + dt/2 (as :func:`~flagflutter.cubic.march.march` does): with h = dt / tau
     the step maps i Omega to i (2/h) tan(Omega h / 2) and the mid-step force to
     Q / cos(Omega h / 2), a relative frequency warping of (Omega h)^2 / 12.
 

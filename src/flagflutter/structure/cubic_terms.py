@@ -27,7 +27,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from .tensors import StructuralTensors
+from flagflutter.structure.tensors import StructuralTensors
 
 __all__ = ["Nonlinearity", "NonlinearTerms"]
 

@@ -16,7 +16,7 @@ rotation. With ``k^2 = (1 + sin theta_1) / 2`` and ``1 + sin theta = 2 k^2 sin^2
 ``F, E`` the incomplete elliptic integrals of the first and second kind (parameter ``m = k^2``).
 :func:`tip_load_elliptic` solves this for ``theta_1``; :func:`tip_load_bvp` integrates the
 boundary-value problem numerically (``scipy.integrate.solve_bvp``) as a second, independent
-route. Both are references for :func:`flagflutter.structure.elastica.static_tip_load`.
+route. Both are references for :func:`flagflutter.structure.elastica.plate.static_tip_load`.
 """
 
 from __future__ import annotations

@@ -17,14 +17,14 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 from numpy.typing import NDArray
 
-from .. import post
-from ..case import Case
-from ..errors import InputError
-from ..structure.modes import mode_shapes
-from ..structure.nonlinear import Nonlinearity, NonlinearTerms
-from ..system import AeroelasticModel, build_model
-from .flutter import FlutterResult, run_flutter
-from .march import MarchResult, march
+from flagflutter import post
+from flagflutter.case import Case
+from flagflutter.cubic.march import MarchResult, march
+from flagflutter.errors import InputError
+from flagflutter.linear.flutter import FlutterResult, run_flutter
+from flagflutter.linear.system import AeroelasticModel, build_model
+from flagflutter.structure.cubic_terms import Nonlinearity, NonlinearTerms
+from flagflutter.structure.modes import mode_shapes
 
 __all__ = ["LcoResult", "run_lco", "lco_sweep"]
 

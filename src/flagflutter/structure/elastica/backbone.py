@@ -6,7 +6,7 @@ Keeping one coordinate, the conservative one-degree-of-freedom system
 ``E = 1/2 m(a) adot^2 + U(a)`` has the period ``T = 4 int_0^A da / adot``. With
 ``a = A sin phi`` the turning-point singularity disappears:
 
-* exact elastica, ``theta = a psi_m`` (:class:`flagflutter.structure.elastica.Elastica`):
+* exact elastica, ``theta = a psi_m`` (:class:`flagflutter.structure.elastica.plate.Elastica`):
   ``m(a) = M_mm(a)``, ``U = 1/2 lambda_m^4 a^2``, so ``T = 4 int_0^{pi/2} sqrt(m / k) dphi``;
 * cubic model (Eq. 21 with one mode, :mod:`flagflutter.structure.backbone`):
   ``m(q) = 1 + M q^2``, ``U = 1/2 omega_0^2 q^2 + 1/4 K q^4``, so
@@ -43,7 +43,7 @@ from numpy.typing import ArrayLike, NDArray
 from scipy.integrate import solve_ivp
 
 from flagflutter.errors import InputError
-from flagflutter.structure.elastica import Elastica
+from flagflutter.structure.elastica.plate import Elastica
 from flagflutter.structure.modes import composite_gauss_legendre
 from flagflutter.structure.tensors import StructuralTensors
 

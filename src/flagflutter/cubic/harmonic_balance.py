@@ -1,11 +1,11 @@
 """Harmonic balance of the discrete-time nonlinear aeroelastic system (beyond the paper).
 
-The time march (:mod:`flagflutter.analysis.march`) advances, at every step k,
+The time march (:mod:`flagflutter.cubic.march`) advances, at every step k,
 
     (z D2 + D1) theta + (z C2 + C1) a + [g_k; 0] = 0,    (z A2 + A1) a = (z E2 + E1) theta,
 
 (z the one-step shift), with the nonlinear velocity-row terms of the implicit midpoint step
-(model notes 2.7, :mod:`flagflutter.structure.nonlinear`)
+(model notes 2.7, :mod:`flagflutter.structure.cubic_terms`)
 
     g_k = dM(q~) dv + h [F_K(q~) + F_M(q~, v~)],
     q~ = (q_{k+1} + q_k)/2,  v~ = (v_{k+1} + v_k)/2,  dv = v_{k+1} - v_k,  h = dt / tau.
@@ -47,8 +47,8 @@ import numpy as np
 import scipy.linalg as sla
 from numpy.typing import NDArray
 
-from ..structure.nonlinear import Nonlinearity
-from ..structure.tensors import StructuralTensors
+from flagflutter.structure.cubic_terms import Nonlinearity
+from flagflutter.structure.tensors import StructuralTensors
 
 __all__ = [
     "FourierBasis",

@@ -40,7 +40,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 
-from ..errors import InputError
+from flagflutter.errors import InputError
 
 __all__ = [
     "Loads",

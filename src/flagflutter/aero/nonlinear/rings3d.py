@@ -1,6 +1,6 @@
 """Three-dimensional nonlinear unsteady vortex lattice on a deforming plate (issue 8).
 
-The finite-span counterpart of :mod:`flagflutter.aero.nonlinear2d`: vortex rings on the
+The finite-span counterpart of :mod:`flagflutter.aero.nonlinear.sheet2d`: vortex rings on the
 deformed, spanwise-uniform surface of support + plate, the wake shed from the trailing edge
 where it actually is, convected with the free stream (prescribed) or with the local flow (free
 wake, with a Vatistas core), and the loads from the unsteady Bernoulli equation on the deformed
@@ -72,8 +72,8 @@ import numpy as np
 import scipy.linalg as sla
 from numpy.typing import NDArray
 
-from ..errors import InputError
-from .ring_kernel import ring_velocities
+from flagflutter.aero.nonlinear.ring_kernel import ring_velocities
+from flagflutter.errors import InputError
 
 __all__ = ["BodyPoints", "Loads3D", "RingSheet3D", "RingState", "Wake3DOptions"]
 

@@ -13,7 +13,7 @@ method on the whole system, each iteration assembling the coupled Jacobian
     J = [[A, -E], [C2, D2 + dg/dtheta']]
 
 (the nonlinear velocity-row terms g and their derivatives from
-:meth:`~flagflutter.structure.nonlinear.NonlinearTerms.step_residual`, model notes 2.7) and
+:meth:`~flagflutter.structure.cubic_terms.NonlinearTerms.step_residual`, model notes 2.7) and
 factoring it with a dense LU. Nothing is precomputed or reused between steps or iterations:
 the paper notes that "the mass matrix ... is not constant ... and thus one must invert this
 matrix at each time step", which is what makes the full model "very costly". The stopping rule
@@ -25,8 +25,8 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
-from ..structure.nonlinear import NonlinearTerms
-from ..system import DiscreteSystem
+from flagflutter.linear.system import DiscreteSystem
+from flagflutter.structure.cubic_terms import NonlinearTerms
 
 __all__ = ["DirectResult", "direct_march"]
 
@@ -88,7 +88,7 @@ def direct_march(
         tau, s.
     aero0 : ndarray, shape (na,), optional
     tol, max_iter
-        Newton's stopping rule (as in :func:`flagflutter.analysis.march.march`).
+        Newton's stopping rule (as in :func:`flagflutter.cubic.march.march`).
 
     Returns
     -------

@@ -2,7 +2,7 @@
 
 One loop serves the full model (Eq. 24), the reduced-order model (Eq. 25), the structure alone
 (forced response) and every structural variant: the system supplies the linear blocks, a
-:class:`~flagflutter.structure.nonlinear.NonlinearTerms` object (or None) the nonlinear part,
+:class:`~flagflutter.structure.cubic_terms.NonlinearTerms` object (or None) the nonlinear part,
 and an optional ``forcing(t)`` the external generalised force.
 
 Each step solves, for x' = (a', theta'),
@@ -28,10 +28,10 @@ import numpy as np
 import scipy.linalg as sla
 from numpy.typing import NDArray
 
-from ..structure.nonlinear import NonlinearTerms
-from ..system import DiscreteSystem
-from . import _kernel
-from .split import split_step
+from flagflutter.cubic import compiled
+from flagflutter.cubic.split_step import split_step
+from flagflutter.linear.system import DiscreteSystem
+from flagflutter.structure.cubic_terms import NonlinearTerms
 
 __all__ = ["MarchResult", "Divergence", "march", "Stepper"]
 
@@ -209,7 +209,7 @@ def _march_compiled(
 ) -> MarchResult:
     """The march through the compiled kernel, in chunks (progress, interruptibility)."""
     system = stepper.system
-    loop = _kernel.march_loop if kernel is None else kernel
+    loop = compiled.march_loop if kernel is None else kernel
     dt = system.dt
     steps = int(round(duration / dt))
     n = stepper.n
@@ -225,7 +225,7 @@ def _march_compiled(
         t_a, g_a, h_a = np.zeros((0, 0)), np.zeros((0, 2 * n)), np.zeros((0, 2 * n))
         k_a = np.zeros((2 * n, 0))
     chunk = max(record_every, (steps // 100) // record_every * record_every or record_every)
-    done, rec, max_it, status = 0, 1, 0, _kernel.OK
+    done, rec, max_it, status = 0, 1, 0, compiled.OK
     while done < steps:
         todo = min(chunk, steps - done)
         a, theta, rec, status, k, it = loop(
@@ -236,20 +236,20 @@ def _march_compiled(
             dt,
         )
         max_it = max(max_it, it)
-        if status != _kernel.OK:
+        if status != compiled.OK:
             done += k
             break
         done += todo
         if progress is not None:
             progress(done / steps)
     divergence = None
-    if status != _kernel.OK:
+    if status != compiled.OK:
         tip = float(np.asarray(tip_values) @ theta[n:])
         cause = {
-            _kernel.NEWTON_FAILED: f"Newton's method did not converge in {stepper.max_iter} "
+            compiled.NEWTON_FAILED: f"Newton's method did not converge in {stepper.max_iter} "
             "iterations",
-            _kernel.NON_FINITE: "non-finite state in Newton's method",
-            _kernel.TOO_LARGE: f"trailing-edge |w/L| exceeded {max_tip:g}",
+            compiled.NON_FINITE: "non-finite state in Newton's method",
+            compiled.TOO_LARGE: f"trailing-edge |w/L| exceeded {max_tip:g}",
         }[status]
         divergence = Divergence(t0 + done * dt, tip, cause)
     tq, tv = out_q[:rec], out_v[:rec]
@@ -267,7 +267,7 @@ def _march_compiled(
 
 
 def _reduced_newton(s_mat: NDArray, n: int) -> tuple[NDArray, NDArray, NDArray, NDArray]:
-    """(P, Q_i, S_red, S_vq Q_i) of Newton on the velocity unknowns (see :mod:`._kernel`)."""
+    """(P, Q_i, S_red, S_vq Q_i) of Newton on the velocity unknowns (see :mod:`.compiled`)."""
     svv, svq = s_mat[:n, :n], s_mat[:n, n:]
     sqv, sqq = s_mat[n:, :n], s_mat[n:, n:]
     q_inv = np.linalg.inv(sqq)
@@ -298,7 +298,7 @@ def _march_split(
     h = dt / time_scale
     steps = int(round(duration / dt))
     n = system.n_struct // 2
-    loop = _kernel.split_loop_for(n) if kernel is None else kernel
+    loop = compiled.split_loop_for(n) if kernel is None else kernel
     na = system.n_aero
     a_start = np.zeros(na) if aero0 is None else np.array(aero0, dtype=float)
     y, ad = sp.reduce(a_start)
@@ -314,7 +314,7 @@ def _march_split(
     chunk = max(record_every, (steps // 100) // record_every * record_every or record_every)
     if progress is None:
         chunk = max(steps, 1)
-    done, rec, max_it, status = 0, 1, 0, _kernel.OK
+    done, rec, max_it, status = 0, 1, 0, compiled.OK
     while done < steps:
         todo = min(chunk, steps - done)
         rec, status, k, it = loop(
@@ -327,21 +327,21 @@ def _march_split(
             tip, max_tip, f_vec, f_omega, f_phase, t0 + done * dt, dt, n,
         )
         max_it = max(max_it, it)
-        if status != _kernel.OK:
-            done += k if status == _kernel.TOO_LARGE else k - 1
+        if status != compiled.OK:
+            done += k if status == compiled.TOO_LARGE else k - 1
             break
         done += todo
         if progress is not None:
             progress(done / steps)
     divergence = None
-    if status != _kernel.OK:
+    if status != compiled.OK:
         cause = {
-            _kernel.NEWTON_FAILED: f"Newton's method did not converge in {max_iter} "
+            compiled.NEWTON_FAILED: f"Newton's method did not converge in {max_iter} "
             "iterations",
-            _kernel.NON_FINITE: "non-finite state in Newton's method",
-            _kernel.TOO_LARGE: f"trailing-edge |w/L| exceeded {max_tip:g}",
+            compiled.NON_FINITE: "non-finite state in Newton's method",
+            compiled.TOO_LARGE: f"trailing-edge |w/L| exceeded {max_tip:g}",
         }[status]
-        t_stop = done if status == _kernel.TOO_LARGE else done + 1
+        t_stop = done if status == compiled.TOO_LARGE else done + 1
         divergence = Divergence(t0 + t_stop * dt, float(tip @ theta[n:]), cause)
     a = a_start if done == 0 else sp.expand(y_prev, ad_prev, theta_prev, ad, theta)
     tq, tv = out_q[:rec], out_v[:rec]
