@@ -28,9 +28,9 @@ import numpy as np
 from scipy.optimize import brentq
 
 from flagflutter.structure import structural_tensors
-from flagflutter.structure.elastica.plate import Elastica
-from flagflutter.structure.elastica.march import march_elastica
 from flagflutter.structure.cubic_terms import NonlinearTerms
+from flagflutter.structure.elastica.march import march_elastica
+from flagflutter.structure.elastica.plate import Elastica
 
 
 def cubic_march(tensors, q0: np.ndarray, dt: float, steps: int) -> np.ndarray:

@@ -27,9 +27,9 @@ import numpy as np
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 from flagflutter.aero.nonlinear.rings3d import RingSheet3D  # noqa: E402
-from flagflutter.large_amplitude.march3d import march_large_amplitude_3d  # noqa: E402
-from flagflutter.cubic.march import march  # noqa: E402
 from flagflutter.case import Case, case_with  # noqa: E402
+from flagflutter.cubic.march import march  # noqa: E402
+from flagflutter.large_amplitude.march3d import march_large_amplitude_3d  # noqa: E402
 from flagflutter.linear.system import build_model  # noqa: E402
 
 VARIANTS = {

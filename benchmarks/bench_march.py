@@ -14,9 +14,9 @@ import json
 import statistics
 import time
 
-from flagflutter.linear.flutter import run_flutter
-from flagflutter.cubic.lco import run_lco
 from flagflutter.case import Case
+from flagflutter.cubic.lco import run_lco
+from flagflutter.linear.flutter import run_flutter
 from flagflutter.linear.system import build_model
 
 

@@ -16,7 +16,7 @@ import sys
 from pathlib import Path
 
 from flagflutter.bench import run_bench
-from flagflutter.cli import to_jsonable
+from flagflutter.jsonable import to_jsonable
 
 
 def main() -> None:

@@ -16,13 +16,13 @@ import json
 import time
 from pathlib import Path
 
-from flagflutter.cubic.branches import limit_cycle_at_speed, run_branches
-from flagflutter.linear.flutter import run_flutter
-from flagflutter.cubic.lco import run_lco
 from flagflutter.case import Case
+from flagflutter.cubic.branches import limit_cycle_at_speed, run_branches
+from flagflutter.cubic.lco import run_lco
+from flagflutter.linear.flutter import run_flutter
+from flagflutter.linear.system import build_model
 from flagflutter.report.branch_figure import CREDIBLE_SLOPE_RAD, branch_dict, save_branch_figure
 from flagflutter.report.reference import reference_value
-from flagflutter.linear.system import build_model
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -23,14 +23,14 @@ from flagflutter.structure import (
     composite_gauss_legendre,
     structural_tensors,
 )
-from flagflutter.structure.elastica.plate import Elastica, static_tip_load
 from flagflutter.structure.elastica.backbone import (
     cubic_single_mode_backbone,
     elastica_single_mode_backbone,
     shooting_backbone,
 )
-from flagflutter.structure.elastica.tip_load import tip_load_bvp, tip_load_elliptic
 from flagflutter.structure.elastica.march import march_elastica
+from flagflutter.structure.elastica.plate import Elastica, static_tip_load
+from flagflutter.structure.elastica.tip_load import tip_load_bvp, tip_load_elliptic
 
 
 def check_linear() -> dict:

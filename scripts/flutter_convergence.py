@@ -17,8 +17,8 @@ import math
 import time
 from pathlib import Path
 
-from flagflutter.linear.flutter import refine_flutter, run_flutter
 from flagflutter.case import Case, case_with
+from flagflutter.linear.flutter import refine_flutter, run_flutter
 from flagflutter.linear.system import build_model
 
 BASE = Case()

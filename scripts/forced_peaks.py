@@ -34,12 +34,12 @@ for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
 import numpy as np  # noqa: E402
 
 from flagflutter import post  # noqa: E402
+from flagflutter.case import Case  # noqa: E402
 from flagflutter.cubic.forced import (  # noqa: E402
     JUMP_THRESHOLD,
     linear_tip_response,
     run_forced,
 )
-from flagflutter.case import Case  # noqa: E402
 from flagflutter.linear.system import build_model  # noqa: E402
 
 MODEL = build_model(Case())

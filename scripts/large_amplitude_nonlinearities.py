@@ -35,9 +35,9 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 import numpy as np  # noqa: E402
 
-from flagflutter.large_amplitude.march3d import march_large_amplitude_3d  # noqa: E402
-from flagflutter.cubic.lco import run_lco  # noqa: E402
 from flagflutter.case import Case, apply_overrides  # noqa: E402
+from flagflutter.cubic.lco import run_lco  # noqa: E402
+from flagflutter.large_amplitude.march3d import march_large_amplitude_3d  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 VARIANTS = {

@@ -18,8 +18,8 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 import numpy as np  # noqa: E402
 
-from flagflutter.large_amplitude.march3d import march_large_amplitude_3d  # noqa: E402
 from flagflutter.case import Case, case_with  # noqa: E402
+from flagflutter.large_amplitude.march3d import march_large_amplitude_3d  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 

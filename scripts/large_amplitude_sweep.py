@@ -40,10 +40,10 @@ import time
 from pathlib import Path
 
 from flagflutter import __version__
-from flagflutter.large_amplitude.lco import large_amplitude_sweep
+from flagflutter.atomic import atomic_write
 from flagflutter.case import Case, apply_overrides, case_to_toml
 from flagflutter.cli import _speed_list
-from flagflutter.study.store import atomic_write
+from flagflutter.large_amplitude.lco import large_amplitude_sweep
 
 VARIANTS = {
     "exact-nonlinear": ("exact plate + nonlinear lattice", dict(structure="exact",

@@ -14,9 +14,9 @@ import json
 import time
 from pathlib import Path
 
-from flagflutter.linear.flutter import run_flutter
-from flagflutter.cubic.lco import run_lco
 from flagflutter.case import Case
+from flagflutter.cubic.lco import run_lco
+from flagflutter.linear.flutter import run_flutter
 from flagflutter.linear.system import build_model
 
 PAPER = {"full": (0.052, 22.25), "stiffness": (0.065, 22.67)}  # rms w/L, Hz (Sect. 4.2.2)

@@ -46,9 +46,9 @@ import time
 import numpy as np
 from scipy.optimize import brentq
 
+from flagflutter.case import Case, case_with
 from flagflutter.linear.eigen import newton_root
 from flagflutter.linear.flutter import refine_flutter, run_flutter
-from flagflutter.case import Case, case_with
 from flagflutter.linear.system import AeroelasticModel, build_model
 
 BARE_FLAG = {"support.length": 0.0, "plate.damping_ratio": 0.0}

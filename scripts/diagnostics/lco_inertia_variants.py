@@ -23,11 +23,11 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from inertia_misprints import independent_tensors, variant_tensors  # noqa: E402
 
 from flagflutter import post  # noqa: E402
-from flagflutter.linear.flutter import run_flutter  # noqa: E402
-from flagflutter.cubic.march import march  # noqa: E402
 from flagflutter.case import Case  # noqa: E402
-from flagflutter.structure.cubic_terms import NonlinearTerms  # noqa: E402
+from flagflutter.cubic.march import march  # noqa: E402
+from flagflutter.linear.flutter import run_flutter  # noqa: E402
 from flagflutter.linear.system import build_model  # noqa: E402
+from flagflutter.structure.cubic_terms import NonlinearTerms  # noqa: E402
 
 
 def main() -> None:

@@ -499,7 +499,7 @@ class _Checkpoint:
         return self.folder / f"{index:04d}.json"
 
     def start(self) -> None:
-        from flagflutter.study.store import atomic_write
+        from flagflutter.atomic import atomic_write
 
         self.folder.mkdir(parents=True, exist_ok=True)
         for tmp in self.folder.glob(".*.tmp"):  # leftovers of a run killed while writing
@@ -523,7 +523,7 @@ class _Checkpoint:
             return None
 
     def write(self, index: int, result: LargeAmplitudeLcoResult) -> None:
-        from flagflutter.study.store import atomic_write
+        from flagflutter.atomic import atomic_write
 
         small = result.t is not None and result.t.size <= CHECKPOINT_HISTORY_LIMIT
         record = {"key": self.key, "index": index, "result": result.to_dict(history=small)}

@@ -176,7 +176,7 @@ class Analysis:
 
     def run(self, case: Case, options: dict[str, Any]) -> dict[str, Any]:
         """Run at one point; the JSON object of the command plus :func:`derived_numbers`."""
-        from flagflutter.cli import to_jsonable
+        from flagflutter.jsonable import to_jsonable
 
         assert self._runner is not None
         data = to_jsonable(self._runner(case, options))

@@ -34,14 +34,13 @@ from pathlib import Path
 from typing import Any
 
 from flagflutter import __version__
+from flagflutter.atomic import atomic_netcdf, atomic_write
 from flagflutter.case import Case
 from flagflutter.errors import InputError
 from flagflutter.study.analyses import run_analysis
 from flagflutter.study.spec import Point, Study, load_study, study_from_dict
 from flagflutter.study.store import (
     PointStore,
-    atomic_netcdf,
-    atomic_write,
     build_dataset,
     dataset_csv,
     lock,
