@@ -41,7 +41,8 @@ from typing import Any
 import numpy as np
 
 from flagflutter import __version__
-from flagflutter.case import _SECTIONS, Case, CaseError, case_with, load_case
+from flagflutter.case import Case, CaseError, case_with, load_case
+from flagflutter.case.sections import SECTIONS
 from flagflutter.errors import InputError
 from flagflutter.study.analyses import ANALYSES, Analysis
 
@@ -398,17 +399,17 @@ def _key_kind(key: str, spec: Analysis, where: str) -> str:
     if key.replace("_", "-") in spec.options and "." not in key:
         return "option"
     section, dot, field = key.partition(".")
-    if dot and section in _SECTIONS:
-        fields = _SECTIONS[section].model_fields
+    if dot and section in SECTIONS:
+        fields = SECTIONS[section].model_fields
         if field in fields:
             return "case"
         raise StudyError(f"{where}: unknown field of [{section}] ({_hint(field, fields)})",
                          field=where)
     if key in ("name", "description"):
         raise StudyError(f"{where}: the case's {key} cannot be swept", field=where)
-    candidates = ([f"{s}.{f}" for s, c in _SECTIONS.items() for f in c.model_fields]
+    candidates = ([f"{s}.{f}" for s, c in SECTIONS.items() for f in c.model_fields]
                   + list(NONDIMENSIONAL) + list(spec.options))
-    owners = [f"{s}.{key}" for s, c in _SECTIONS.items() if key in c.model_fields]
+    owners = [f"{s}.{key}" for s, c in SECTIONS.items() if key in c.model_fields]
     hint = f"did you mean '{owners[0]}'?" if owners else _hint(key, candidates)
     if hint.startswith("expected"):
         hint = ("expected SECTION.FIELD of the case, mass_ratio, aspect_ratio, or an option of "
@@ -498,7 +499,7 @@ def _axis(key: str, kind: str, values: list[Any], base: Case, spec: Analysis,
         unit, long_name = "1", NONDIMENSIONAL[key][1]
     else:
         section, field = key.split(".")
-        info = _SECTIONS[section].model_fields[field]
+        info = SECTIONS[section].model_fields[field]
         checked = []
         for i, v in enumerate(values):
             if info.annotation is float and isinstance(v, int) and not isinstance(v, bool):
