@@ -31,7 +31,6 @@ class CaseError(InputError):
     """
 
 
-
 def fmt_bound(x: float) -> str:
     """A bound or parameter value for a message: ``0``, ``100``, ``0.5``, ``1e13``."""
     if isinstance(x, int) and not isinstance(x, bool):
