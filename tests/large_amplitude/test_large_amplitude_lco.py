@@ -413,7 +413,7 @@ def test_script_output_feeds_the_report_stage_figure_and_page(tmp_path):
     from flagflutter.report.reference import load_reference
     from flagflutter.report.stages import stage_large_amplitude
 
-    root = Path(__file__).resolve().parents[1]
+    root = Path(__file__).resolve().parents[2]
     out = tmp_path / "sweep.json"
     sets = [a for pair in zip(["--set"] * 4, [TINY_SET[i] for i in (1, 3, 5, 7)], strict=True)
             for a in pair]
