@@ -5,5 +5,5 @@ cantilevered panel with nonlinear curvature and inertia (Galerkin on cantilever 
 rigid support, coupled to a linear 3D unsteady vortex lattice in discrete time.
 """
 
-__version__ = "0.1.0"
-from flagflutter.study.runner import sweep as sweep  # noqa: E402  (parameter studies)
+from flagflutter.study.runner import sweep as sweep  # parameter studies
+from flagflutter.version import __version__ as __version__

@@ -33,7 +33,6 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from flagflutter import __version__
 from flagflutter.atomic import atomic_netcdf, atomic_write
 from flagflutter.case import Case
 from flagflutter.errors import InputError
@@ -45,6 +44,7 @@ from flagflutter.study.store import (
     dataset_csv,
     lock,
 )
+from flagflutter.version import __version__
 
 __all__ = ["Progress", "run_point", "sweep"]
 

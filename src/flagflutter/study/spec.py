@@ -40,11 +40,11 @@ from typing import Any
 
 import numpy as np
 
-from flagflutter import __version__
 from flagflutter.case import Case, CaseError, case_with, load_case
 from flagflutter.case.sections import SECTIONS
 from flagflutter.errors import InputError
 from flagflutter.study.analyses import ANALYSES, Analysis
+from flagflutter.version import __version__
 
 __all__ = ["NONDIMENSIONAL", "Axis", "Point", "Study", "StudyError", "load_study",
            "study_from_dict"]

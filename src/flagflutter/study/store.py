@@ -269,7 +269,7 @@ def build_dataset(study: Any, points: Sequence[Any], records: Mapping[str, Mappi
             "omega* = 2 pi f_f L^2 sqrt(m_p / D)"
     if "reduced_flutter_velocity" in data_vars:
         data_vars["reduced_flutter_velocity"].attrs["long_name"] = "U* = U_f L sqrt(m_p / D)"
-    from flagflutter import __version__
+    from flagflutter.version import __version__
 
     attrs = {
         "title": f"flagflutter study '{study.name}'",
