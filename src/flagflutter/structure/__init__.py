@@ -1,5 +1,11 @@
 """Structure of the inextensible cantilevered plate: modes, Galerkin tensors, backbones.
 
+The paper's cubic model (Eqs. 6-22): :mod:`~flagflutter.structure.modes` (cantilever modes and
+quadrature), :mod:`~flagflutter.structure.tensors` (the Galerkin tensors of curvature and
+inertia), :mod:`~flagflutter.structure.cubic_terms` (the nonlinear terms of one time step, the
+four variants) and :mod:`~flagflutter.structure.backbone` (single-mode backbones). The exact
+plate of the large-amplitude model is :mod:`flagflutter.structure.elastica`.
+
 Everything in this subpackage is nondimensional: ``x / L``, ``w / L``, time in
 ``tau = sqrt(m_p L^4 / D)``, energies in ``D / L`` per unit width.
 """
