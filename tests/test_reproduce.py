@@ -22,9 +22,9 @@ xr = pytest.importorskip("xarray")
 
 from flagflutter.case import Case, case_with  # noqa: E402
 from flagflutter.report import reproduce  # noqa: E402
-from flagflutter.report.page import COMPARISONS  # noqa: E402
 from flagflutter.report.reference import load_reference  # noqa: E402
 from flagflutter.report.stages import plan  # noqa: E402
+from flagflutter.report.summary import COMPARISONS  # noqa: E402
 
 HEADLINE_OURS = [
     "natural_frequency_1_hz", "natural_frequency_2_hz", "natural_frequency_3_hz",

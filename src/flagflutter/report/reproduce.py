@@ -168,7 +168,8 @@ def reproduce(
     -------
     ReproduceResult
     """
-    from flagflutter.report.page import write_page, write_summary
+    from flagflutter.report.page import write_page
+    from flagflutter.report.summary import write_summary
 
     t_start = time.perf_counter()
     case = case if case is not None else Case()
