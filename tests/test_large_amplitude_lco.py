@@ -409,9 +409,9 @@ def test_script_output_feeds_the_report_stage_figure_and_page(tmp_path):
     from pathlib import Path
 
     from flagflutter.report.figures import draw_all
+    from flagflutter.report.large_amplitude_stage import stage_large_amplitude
     from flagflutter.report.page import Page, _sec_large_amplitude
     from flagflutter.report.reference import load_reference
-    from flagflutter.report.stages import stage_large_amplitude
 
     root = Path(__file__).resolve().parents[1]
     out = tmp_path / "sweep.json"
@@ -450,7 +450,8 @@ def test_script_output_feeds_the_report_stage_figure_and_page(tmp_path):
 
 
 def test_plan_has_the_stage_exactly_when_the_file_is_shipped():
-    from flagflutter.report.stages import large_amplitude_file, plan
+    from flagflutter.report.large_amplitude_stage import large_amplitude_file
+    from flagflutter.report.stages import plan
 
     ids = [s.id for s in plan(quick=True)]
     assert ("large_amplitude" in ids) == large_amplitude_file().is_file()
