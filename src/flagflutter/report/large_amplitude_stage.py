@@ -129,3 +129,4 @@ def stage_large_amplitude(case: Case, *, path: str, sha256: str) -> StageOutput:
         for key, value in _sweep_numbers(rows, float(seed or 0.01)).items():
             out.numbers[f"{name}_{key}"] = value
         out.numbers[f"{name}_label"] = label
+    return out
