@@ -16,6 +16,8 @@ matplotlib.use("Agg")
 import numpy as np  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
+from flagflutter.report.figure_tools import label_speed_axes  # noqa: E402
+
 __all__ = ["CREDIBLE_SLOPE_RAD", "draw_branches", "save_branch_figure"]
 
 CREDIBLE_SLOPE_RAD = 0.5
@@ -96,12 +98,7 @@ def draw_branches(axes: Sequence, branches: Sequence[dict], *, marches: Sequence
             if jump is not None:
                 ax.axvline(jump, color="r", lw=1.4,
                            label="experiment: jump" if ax is ax_a else None)
-    ax_a.set_ylabel("r.m.s. trailing-edge w/L (nondimensional)")
-    ax_f.set_ylabel("LCO frequency (Hz)")
-    for ax in (ax_a, ax_f):
-        ax.set_xlabel("flow speed U (m/s)")
-        ax.grid(True, alpha=0.3)
-    ax_a.set_ylim(bottom=0)
+    label_speed_axes(ax_a, ax_f)
 
 
 def save_branch_figure(path: Path, branches: Sequence[dict], *, marches: Sequence[dict] = (),

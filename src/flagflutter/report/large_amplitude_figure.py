@@ -22,7 +22,15 @@ matplotlib.use("Agg")
 import numpy as np  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
-__all__ = ["draw_large_amplitude", "experiment_marks", "save_large_amplitude_figure"]
+from flagflutter.report.figure_tools import (  # noqa: E402
+    label_speed_axes,
+    new_figure,
+    ref_value,
+    save_figure,
+)
+
+__all__ = ["draw_large_amplitude", "experiment_marks", "fig_large_amplitude",
+           "save_large_amplitude_figure"]
 
 FADED = 0.35
 """Marker opacity of runs that were not steady at their end (outcome "not_converged")."""
@@ -127,12 +135,7 @@ def draw_large_amplitude(axes: Sequence, variants: Mapping[str, Sequence[Any]], 
             ax.axvline(flutter_speed_m_s, color="k", ls="-.", lw=1.2,
                        label=f"linear flutter speed {flutter_speed_m_s:.2f} m/s"
                        if first else None)
-    ax_a.set_ylabel("r.m.s. trailing-edge w/L (nondimensional)")
-    ax_f.set_ylabel("LCO frequency (Hz)")
-    for ax in (ax_a, ax_f):
-        ax.set_xlabel("flow speed U (m/s)")
-        ax.grid(True, alpha=0.3)
-    ax_a.set_ylim(bottom=0)
+    label_speed_axes(ax_a, ax_f)
 
 
 def save_large_amplitude_figure(path: str | Path, variants: Mapping[str, Sequence[Any]], *,
@@ -151,3 +154,33 @@ def save_large_amplitude_figure(path: str | Path, variants: Mapping[str, Sequenc
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=110)
     return path
+
+
+def fig_large_amplitude(data, nums, refs, out):
+    """The report's figure of the precomputed large-amplitude sweeps (the datasets of
+    :mod:`.large_amplitude_stage`); None (no figure) without them."""
+    variants = {}
+    for k in range(1, 1 + len(nums.get("large_amplitude_variants") or [])):
+        ds = data.get(f"large_amplitude_v{k}")
+        if ds is None:
+            continue
+        variants[str(ds.attrs["label"])] = [
+            {"speed_m_s": float(u), "direction": str(d), "outcome": str(o),
+             "rms_tip_w_over_l": None if np.isnan(a) else float(a),
+             "frequency_hz": None if np.isnan(f) else float(f)}
+            for u, d, o, a, f in zip(ds["speed"].values, ds["direction"].values,
+                                     ds["outcome"].values, ds["rms"].values,
+                                     ds["frequency"].values, strict=True)]
+    if not variants:
+        return None
+    small = ref_value(refs, "experiment_small_lco_speeds_m_s") or []
+    exp = {"jump_speed_m_s": ref_value(refs, "experiment_jump_speed_m_s"),
+           "lowest_large_speed_m_s": ref_value(refs, "experiment_large_lco_lowest_speed_m_s"),
+           "small_lco_band_m_s": (min(small), max(small)) if small else None}
+    fig, axes = new_figure(11.0, 5.2, 1, 2)
+    draw_large_amplitude(axes[0], variants, experiment=exp,
+                         flutter_speed_m_s=nums.get("large_amplitude_flutter_speed_m_s"))
+    fig.suptitle("large-amplitude model (precomputed sweeps): filled triangles up-sweep, open "
+                 "down-sweep, x stopped", fontsize=10)
+    fig.legend(fontsize=7, loc="outside lower center", ncols=3)
+    return save_figure(fig, out, "large_amplitude")
