@@ -164,9 +164,8 @@ def fig_chord_rms(data, nums, refs, out):
                       f"U = {sp:.2f} m/s")
     node = ref_value(refs, "lco_node_x_over_l")
     ax.axvline(node, **PAPER_STYLE, label=f"paper: node line near x/L = {node}")
-    ax.set_xlabel("x / L from the clamp (nondimensional)")
-    ax.set_ylabel("r.m.s. of w/L (nondimensional)")
-    ax.set_title("Fig. 16: r.m.s. deflection along the chord")
+    ax.set(xlabel="x / L from the clamp (nondimensional)", ylabel="r.m.s. of w/L (nondimensional)",
+           title="Fig. 16: r.m.s. deflection along the chord")
     ax.legend(fontsize=8)
     return save_figure(fig, out, "fig16_chord_rms")
 

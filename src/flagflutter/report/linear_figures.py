@@ -152,9 +152,8 @@ def fig_flutter_mode(data, nums, refs, out):
         p = data[f"flutter_{aero}"]["mode_participation"].values
         ax.bar(modes + (k - 0.5) * width, p, width, label=aero)
     ax.set_xticks(modes)
-    ax.set_xlabel("cantilever mode")
-    ax.set_ylabel("participation |q_i| / ||q|| (nondimensional)")
-    ax.set_title("modal participation")
+    ax.set(xlabel="cantilever mode", ylabel="participation |q_i| / ||q|| (nondimensional)",
+           title="modal participation")
     ax.legend(fontsize=8)
     return save_figure(fig, out, "flutter_mode")
 
