@@ -355,7 +355,7 @@ def write_page(path: Path, *, data, nums, refs, summary, figures, failed, files,
         The repository's precomputed convergence study (``source``, ``script``, ``file``,
         ``studies``), when there is one.
     """
-    from flagflutter import __version__
+    from flagflutter.version import __version__
 
     pg = Page(nums, refs, figures, failed)
     pg.options = {spec.id: dict(spec.options) for spec, _meta in stage_info}

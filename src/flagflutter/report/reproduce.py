@@ -28,11 +28,11 @@ from multiprocessing import get_context
 from pathlib import Path
 from typing import Any
 
-from flagflutter import __version__
 from flagflutter.case import Case, case_to_toml
 from flagflutter.report.cache import StageCache, StageOutput, jsonable, stage_key
 from flagflutter.report.reference import load_reference
 from flagflutter.report.stages import StageSpec, plan, run_stage_function
+from flagflutter.version import __version__
 
 __all__ = ["ReproduceResult", "StageTiming", "reproduce"]
 
@@ -325,9 +325,7 @@ def _export_data(cache: StageCache, entries, folder: Path) -> dict[str, dict[str
 
 def _copy_precomputed(folder: Path) -> dict[str, Any] | None:
     """The repository's finished convergence study, if this is a source checkout."""
-    import flagflutter
-
-    src = Path(flagflutter.__file__).resolve().parents[2] / "docs" / "data"
+    src = Path(__file__).resolve().parents[3] / "docs" / "data"  # src/flagflutter/report/
     path = src / "flutter_convergence.json"
     if not path.is_file():
         return None
