@@ -17,7 +17,7 @@ import time
 import numpy as np
 
 from flagflutter.case import Case, case_with
-from flagflutter.large_amplitude.march import march_large_amplitude_2d
+from flagflutter.large_amplitude.march2d import march_large_amplitude_2d
 from flagflutter.linear.flutter import run_flutter
 from flagflutter.post import dominant_frequency
 

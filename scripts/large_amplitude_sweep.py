@@ -1,6 +1,6 @@
 """Large-amplitude speed sweeps of the paper's plate, up and down (issue 8), for the report.
 
-Runs :func:`flagflutter.large_amplitude.lco.large_amplitude_sweep` on the paper case
+Runs :func:`flagflutter.large_amplitude.sweep.large_amplitude_sweep` on the paper case
 (3D lattice by default: ``case.model.aerodynamics = '3d'``) for each model variant, each speed
 continuing from the previous one, and writes ``src/flagflutter/data/large_amplitude_sweep.json``
 -- {"meta": {...}, "variants": {label: [result dicts in run order]}} -- which the ``reproduce``
@@ -43,7 +43,7 @@ from flagflutter import __version__
 from flagflutter.atomic import atomic_write
 from flagflutter.case import Case, apply_overrides, case_to_toml
 from flagflutter.cli import _speed_list
-from flagflutter.large_amplitude.lco import large_amplitude_sweep
+from flagflutter.large_amplitude.sweep import large_amplitude_sweep
 
 VARIANTS = {
     "exact-nonlinear": ("exact plate + nonlinear lattice", dict(structure="exact",
@@ -124,7 +124,7 @@ def main() -> None:
                                         checkpoint=args.checkpoint, **opts)
         variants[label] = [_clean(r.to_dict(history=False)) for r in results]
         meta = {
-            "what": "large-amplitude speed sweeps (flagflutter.large_amplitude.lco)",
+            "what": "large-amplitude speed sweeps (flagflutter.large_amplitude.sweep)",
             "command": "python scripts/large_amplitude_sweep.py " + shlex.join(sys.argv[1:]),
             "version": __version__,
             "git_commit": _git_commit(),

@@ -8,7 +8,7 @@ import pytest
 from flagflutter.case import Case, case_with
 from flagflutter.cubic.march import march
 from flagflutter.errors import InputError
-from flagflutter.large_amplitude.march import march_large_amplitude_2d
+from flagflutter.large_amplitude.march2d import march_large_amplitude_2d
 from flagflutter.linear.system import build_model
 
 

@@ -17,11 +17,9 @@ from typer.testing import CliRunner
 from flagflutter.case import Case, case_with
 from flagflutter.cli import app
 from flagflutter.errors import InputError
-from flagflutter.large_amplitude.lco import (
-    large_amplitude_sweep,
-    run_large_amplitude_lco,
-)
-from flagflutter.large_amplitude.march import LargeAmplitudeResult
+from flagflutter.large_amplitude.common import LargeAmplitudeResult
+from flagflutter.large_amplitude.limit_cycle import run_large_amplitude_lco
+from flagflutter.large_amplitude.sweep import large_amplitude_sweep
 from flagflutter.linear.eigen import dense_growth_rate
 from flagflutter.linear.flutter import run_flutter
 from flagflutter.linear.system import build_model

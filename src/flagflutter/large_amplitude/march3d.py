@@ -38,12 +38,12 @@ from numpy.typing import NDArray
 from flagflutter.aero.nonlinear.rings3d import BodyPoints, RingSheet3D, Wake3DOptions
 from flagflutter.case import Case
 from flagflutter.errors import InputError
-from flagflutter.large_amplitude.march import (
+from flagflutter.large_amplitude.common import (
     LargeAmplitudeResult,
-    _check_run,
-    _initial_state,
-    _LinearStations,
-    _Stations,
+    LinearStations,
+    Stations,
+    check_run,
+    initial_state,
 )
 from flagflutter.structure.elastica.plate import Elastica, elastica
 
@@ -64,7 +64,7 @@ class Plate3D:
 
     def __init__(self, case: Case, model: Elastica, linear: bool = False,
                  interface: str = "exact") -> None:
-        kind = _LinearStations if linear else _Stations
+        kind = LinearStations if linear else Stations
         if interface not in INTERFACES:
             raise InputError(f"interface: must be one of {', '.join(map(repr, INTERFACES))} "
                              f"(got {interface!r})")
@@ -215,7 +215,7 @@ def march_large_amplitude_3d(
         ``coupling_iterations`` is the largest number of iterations in one step; the wall
         time per step is in ``cost_per_step_s`` of the result's ``info``.
     """
-    _check_run(speed, duration)
+    check_run(speed, duration)
     if aerodynamics not in ("nonlinear", "linear"):
         raise InputError(f"aerodynamics: must be 'nonlinear' or 'linear' (got {aerodynamics!r})")
     if structure not in ("exact", "linear"):
@@ -247,7 +247,7 @@ def march_large_amplitude_3d(
     if rest.shape != (n,) or not np.all(np.isfinite(rest)):
         raise InputError(f"rest_shape: must be {n} finite Ritz coordinates for model.modes = "
                          f"{n} (got shape {rest.shape})")
-    a, v = _initial_state(n, lambda x: float(plate.tip(x)[1]), a0, adot0, initial_amplitude,
+    a, v = initial_state(n, lambda x: float(plate.tip(x)[1]), a0, adot0, initial_amplitude,
                           rest)
 
     def mass(x: Array) -> Array:
