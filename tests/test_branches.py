@@ -190,7 +190,8 @@ def test_full_model_branch_agrees_with_time_marching_and_dense_hill():
     1 % / 0.2 % of time marching (measured 0.02 % / 1e-7), and the tracked multipliers against
     the dense Hill problem of the whole state (2,562 unknowns at H = 3) to 1e-5 (about ten
     minutes: the dense eigen-solve)."""
-    from flagflutter.cubic.harmonic_balance import HarmonicBalance, hill_multipliers
+    from flagflutter.cubic.floquet import hill_multipliers
+    from flagflutter.cubic.harmonic_balance import HarmonicBalance
 
     case = Case()
     model = build_model(case)

@@ -9,12 +9,12 @@ import pytest
 from scipy.special import ellipk
 
 from flagflutter.case import Case, case_with
-from flagflutter.cubic.branches import solve_periodic
+from flagflutter.cubic.continuation import solve_periodic
+from flagflutter.cubic.floquet import hill_multipliers
 from flagflutter.cubic.harmonic_balance import (
     FourierBasis,
     HarmonicBalance,
     _local_terms,
-    hill_multipliers,
 )
 from flagflutter.linear.system import build_model
 from flagflutter.structure.backbone import backbone_frequency_ratio

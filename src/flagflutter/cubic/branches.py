@@ -4,23 +4,25 @@ Beyond the paper: the branch of limit cycles born at the flutter (Hopf) point is
 stable and unstable alike, through folds, so the criticality (supercritical or subcritical)
 and any hysteresis band are computed rather than inferred from time marching.
 
-* Equations: :class:`~flagflutter.cubic.harmonic_balance.HarmonicBalance` (exact discrete
+:func:`run_branches` puts together
+
+* the equations: :class:`~flagflutter.cubic.harmonic_balance.HarmonicBalance` (exact discrete
   aerodynamics of the full model or the ROM at z_j = exp(i j omega dt), H harmonics), plus the
   phase condition s_1(q_k) = 0 (no sine part in the first harmonic of the mode k that dominates
   the flutter eigenvector) and the pseudo-arclength condition t . (y - y_pred) = 0 on the
-  unknowns y = (coefficients, omega / omega_h, U / U_h).
-* Start: the Hopf point from the linear flutter analysis, the flutter eigenvector as the first
-  direction (two small-amplitude points at fixed amplitude, then arclength).
-* Hopf normal form: with right and left null vectors v, w of F(z_h; U_h) and the first harmonic
-  A^3 n1 of the cubic terms for X_1 = A v (A the trailing-edge amplitude, w/L), the branch
-  leaves the Hopf point as U = U_h + mu2 A^2, omega = omega_h + nu2 A^2 with
-  mu2 w^H F_U v + nu2 w^H F_omega v = -w^H n1 (cubic terms only: no quadratic corrections).
-  With the growth rate slope d Re(s)/dU the first Lyapunov coefficient of the amplitude equation
-  dA/dt = Re(ds/dU)(U - U_h) A + l1 A^3 is l1 = -mu2 Re(ds/dU): negative is supercritical.
-* Stability: Floquet multipliers by Hill's method
-  (:func:`~flagflutter.cubic.harmonic_balance.hill_multipliers`) on the state-space system
-  (for the full model the Hill problem carries its whole aerodynamic state); folds are where
-  the speed along the branch turns.
+  unknowns y = (coefficients, omega / omega_h, U / U_h), solved and continued by
+  :mod:`flagflutter.cubic.continuation`;
+* the start: the Hopf point from the linear flutter analysis, refined, with its normal form
+  U = U_h + mu2 A^2 and first Lyapunov coefficient l1 = -mu2 Re(ds/dU)
+  (:mod:`flagflutter.cubic.hopf`); the flutter eigenvector as the first direction (two
+  small-amplitude points at fixed amplitude, then arclength);
+* the stability: Floquet multipliers by Hill's method (:mod:`flagflutter.cubic.floquet`) on
+  the state-space system (for the full model the Hill problem carries its whole aerodynamic
+  state), or followed along the branch on the Hill problem with the aerodynamics eliminated;
+  folds are where the speed along the branch turns.
+
+The result, :class:`BranchResult`, holds :class:`BranchPoint` s in continuation order;
+:func:`limit_cycle_at_speed` solves one cycle of a computed branch at a given speed.
 """
 
 from __future__ import annotations
@@ -33,42 +35,24 @@ import numpy as np
 from numpy.typing import NDArray
 
 from flagflutter.case import Case
-from flagflutter.cubic.harmonic_balance import (
-    HarmonicBalance,
-    hill_multipliers,
-    hill_vector_of_orbit,
-    tip_rms,
-)
+from flagflutter.cubic.continuation import AugmentedProblem, augmented_newton, continue_branch
+from flagflutter.cubic.floquet import MultiplierTracker, hill_multipliers
+from flagflutter.cubic.harmonic_balance import HarmonicBalance, tip_rms
+from flagflutter.cubic.hopf import HopfNormalForm, hopf_normal_form
 from flagflutter.errors import InputError
 from flagflutter.linear.factored import factored_system
-from flagflutter.linear.system import AeroelasticModel, DiscreteSystem, build_model
+from flagflutter.linear.flutter import FlutterResult, run_flutter
+from flagflutter.linear.system import AeroelasticModel, build_model
 from flagflutter.structure.cubic_terms import Nonlinearity
 
 __all__ = [
     "BranchPoint",
     "BranchResult",
-    "HopfNormalForm",
-    "hopf_normal_form",
     "limit_cycle_at_speed",
     "run_branches",
-    "solve_periodic",
 ]
 
 Array = NDArray[np.float64]
-
-
-class _Structural:
-    """F(z) of a DiscreteSystem with no aerodynamic states (structure alone)."""
-
-    def __init__(self, system: DiscreteSystem) -> None:
-        self.system = system
-        self.dt = system.dt
-
-    def structural_matrix(self, z: complex) -> NDArray[np.complex128]:
-        s = self.system
-        if s.n_aero == 0:
-            return z * s.d2 + s.d1
-        return s.structural_matrix(z)
 
 
 @dataclass(frozen=True)
@@ -112,47 +96,6 @@ class BranchPoint:
             "max_slope": self.max_slope,
             "stable": self.stable,
             "max_multiplier": self.max_multiplier,
-        }
-
-
-@dataclass(frozen=True)
-class HopfNormalForm:
-    """Leading-order behaviour of the branch at the Hopf point.
-
-    Attributes
-    ----------
-    speed_m_s, frequency_hz : float
-        Hopf (flutter) point.
-    growth_rate_slope : float
-        d Re(s) / dU of the critical eigenvalue, 1/(s m/s) = 1/m.
-    speed_coefficient : float
-        mu2 in U = U_h + mu2 A^2 (A = trailing-edge amplitude w/L), m/s.
-    frequency_coefficient : float
-        nu2 in f = f_h + nu2 A^2, Hz.
-    lyapunov_coefficient : float
-        l1 = -mu2 Re(ds/dU), 1/s (A in w/L): < 0 supercritical, > 0 subcritical.
-    """
-
-    speed_m_s: float
-    frequency_hz: float
-    growth_rate_slope: float
-    speed_coefficient: float
-    frequency_coefficient: float
-    lyapunov_coefficient: float
-
-    @property
-    def criticality(self) -> str:
-        return "supercritical" if self.lyapunov_coefficient < 0 else "subcritical"
-
-    def to_dict(self) -> dict:
-        return {
-            "speed_m_s": self.speed_m_s,
-            "frequency_hz": self.frequency_hz,
-            "growth_rate_slope_per_m": self.growth_rate_slope,
-            "speed_coefficient_m_s": self.speed_coefficient,
-            "frequency_coefficient_hz": self.frequency_coefficient,
-            "lyapunov_coefficient_per_s": self.lyapunov_coefficient,
-            "criticality": self.criticality,
         }
 
 
@@ -264,318 +207,6 @@ class BranchResult:
         return ds
 
 
-# ---------------------------------------------------------------------------------------------
-# solvers
-
-
-@dataclass
-class _Problem:
-    """Augmented HB problem at variable (omega, U) for one model and variant."""
-
-    hb: HarmonicBalance
-    system_at: Callable[[float], object]
-    phase_index: tuple[int, int]  # (row of theta, coefficient) fixed to zero
-    speed_ref: float
-    omega_ref: float
-    fd_step: float = 1e-6
-    _cache: dict = field(default_factory=dict)
-
-    def system(self, speed: float):
-        key = float(speed)
-        if key not in self._cache:
-            if len(self._cache) > 8:
-                self._cache.clear()
-            self._cache[key] = self.system_at(key)
-        return self._cache[key]
-
-    def split(self, y: Array) -> tuple[Array, float, float]:
-        hb = self.hb
-        c = y[: hb.size].reshape(2 * hb.n, hb.basis.size)
-        return c, y[hb.size] * self.omega_ref, y[hb.size + 1] * self.speed_ref
-
-    def residual(self, y: Array, jacobian: bool = True) -> tuple[Array, Array | None]:
-        """HB residual (size S) and d/dy (S x (S + 2)), omega/U columns by central differences."""
-        c, omega, speed = self.split(y)
-        r, jc = self.hb.residual(c, omega, self.system(speed), jacobian=jacobian)
-        r = r.ravel()
-        if not jacobian:
-            return r, None
-        cols = []
-        for k in (0, 1):
-            d = self.fd_step * max(1.0, abs(y[self.hb.size + k]))
-            yp, ym = y.copy(), y.copy()
-            yp[self.hb.size + k] += d
-            ym[self.hb.size + k] -= d
-            cp, op, sp = self.split(yp)
-            cm, om, sm = self.split(ym)
-            rp = self.hb.residual(cp, op, self.system(sp), jacobian=False)[0].ravel()
-            rm = self.hb.residual(cm, om, self.system(sm), jacobian=False)[0].ravel()
-            cols.append((rp - rm) / (2 * d))
-        return r, np.column_stack([jc] + cols)
-
-    def phase_row(self) -> Array:
-        row = np.zeros(self.hb.size + 2)
-        i, a = self.phase_index
-        row[i * self.hb.basis.size + a] = 1.0
-        return row
-
-
-def _newton(
-    prob: _Problem, y0: Array, extra_row: Array, extra_value: float, tol: float, max_iter: int
-) -> tuple[Array, int, bool]:
-    """Newton on [R; phase; extra . y - value] = 0."""
-    y = y0.copy()
-    prow = prob.phase_row()
-    for it in range(1, max_iter + 1):
-        r, j = prob.residual(y)
-        full_r = np.concatenate([r, [prow @ y, extra_row @ y - extra_value]])
-        full_j = np.vstack([j, prow, extra_row])
-        try:
-            d = np.linalg.solve(full_j, -full_r)
-        except np.linalg.LinAlgError:
-            return y, it, False
-        y = y + d
-        if not np.all(np.isfinite(y)):
-            return y, it, False
-        if np.max(np.abs(d)) <= tol * max(1.0, np.max(np.abs(y))):
-            return y, it, True
-    return y, max_iter, False
-
-
-def _tangent(prob: _Problem, y: Array, previous: Array) -> Array:
-    """Unit tangent of the branch at y, oriented along ``previous``."""
-    _, j = prob.residual(y)
-    a = np.vstack([j, prob.phase_row(), previous])
-    rhs = np.zeros(a.shape[0])
-    rhs[-1] = 1.0
-    t = np.linalg.solve(a, rhs)
-    t /= np.linalg.norm(t)
-    return t if t @ previous >= 0 else -t
-
-
-def solve_periodic(
-    hb: HarmonicBalance,
-    system,
-    coeffs0: Array,
-    omega0: float,
-    *,
-    amplitude_index: tuple[int, int],
-    tol: float = 1e-11,
-    max_iter: int = 30,
-) -> tuple[Array, float]:
-    """Periodic solution at fixed speed and fixed amplitude coefficient (free frequency).
-
-    For conservative or forced-free structural checks (backbones): the coefficient
-    ``coeffs[amplitude_index]`` is held at its initial value, the sine coefficient of the
-    same signal's first harmonic is zero (phase), and omega is solved for.
-
-    Returns
-    -------
-    coeffs : ndarray, shape (2n, 2H+1)
-    omega : float
-        rad/s.
-    """
-    op = _Structural(system) if isinstance(system, DiscreteSystem) else system
-    i, a = amplitude_index
-    size = hb.basis.size
-    value = coeffs0[i, a]
-    x = np.concatenate([coeffs0.ravel(), [omega0]])
-    for _ in range(max_iter):
-        c, om = x[:-1].reshape(coeffs0.shape), x[-1]
-        r, jc = hb.residual(c, om, op)
-        d_om = 1e-7 * max(1.0, abs(om))
-        rp = hb.residual(c, om + d_om, op, jacobian=False)[0]
-        rm = hb.residual(c, om - d_om, op, jacobian=False)[0]
-        jw = ((rp - rm) / (2 * d_om)).ravel()
-        amp_row = np.zeros(x.size)
-        amp_row[i * size + a] = 1.0
-        ph_row = np.zeros(x.size)
-        ph_row[i * size + a + 1] = 1.0
-        full_j = np.vstack([np.column_stack([jc, jw]), amp_row, ph_row])
-        full_r = np.concatenate([r.ravel(), [x[i * size + a] - value, x[i * size + a + 1]]])
-        # (2n(2H+1) + 2) equations for 2n(2H+1) + 1 unknowns: the energy of a conservative
-        # system makes one equation redundant; least squares on the consistent system
-        d = np.linalg.lstsq(full_j, -full_r, rcond=None)[0]
-        x = x + d
-        if np.max(np.abs(d)) <= tol * max(1.0, np.max(np.abs(x))):
-            return x[:-1].reshape(coeffs0.shape), float(x[-1])
-    raise RuntimeError("harmonic balance did not converge")
-
-
-# ---------------------------------------------------------------------------------------------
-# Hopf normal form
-
-
-def hopf_normal_form(
-    hb: HarmonicBalance,
-    system_at: Callable[[float], object],
-    speed: float,
-    omega: float,
-    vector: NDArray[np.complex128],
-    tip: Array,
-    *,
-    tol: float = 1e-12,
-) -> tuple[HopfNormalForm, float, float, NDArray[np.complex128]]:
-    """Refine the Hopf point and compute the branch's leading-order coefficients.
-
-    Parameters
-    ----------
-    hb : HarmonicBalance
-        Any H (only the first harmonic is used).
-    system_at : callable
-        U -> linear system with ``dt`` and ``structural_matrix(z)``.
-    speed, omega : float
-        Estimate of the Hopf point, m/s and rad/s.
-    vector : ndarray, complex, shape (2n,)
-        Estimate of the flutter eigenvector (qdot, q).
-    tip : ndarray, shape (n,)
-        phi_i(1).
-
-    Returns
-    -------
-    normal_form : HopfNormalForm
-    speed, omega : float
-        Refined Hopf point.
-    v : ndarray, complex, shape (2n,)
-        Right null vector with tip . v_q = 1.
-    """
-    n = hb.n
-    tau = hb.time_scale
-
-    def fmat(u: float, om: float) -> NDArray[np.complex128]:
-        s = system_at(u)
-        return s.structural_matrix(complex(np.exp(1j * om * s.dt))) / (s.dt / tau)
-
-    # Newton on F v = 0, tip . v_q = 1, unknowns (v, U, omega)
-    v = np.asarray(vector, dtype=complex) / (tip @ vector[n:])
-    u, om = float(speed), float(omega)
-    for _ in range(40):
-        f = fmat(u, om)
-        du, dw = 1e-6 * u, 1e-6 * om
-        fu = (fmat(u + du, om) - fmat(u - du, om)) / (2 * du)
-        fw = (fmat(u, om + dw) - fmat(u, om - dw)) / (2 * dw)
-        res = np.concatenate([f @ v, [tip @ v[n:] - 1.0]])
-        jac = np.zeros((2 * n + 1, 2 * n + 2), dtype=complex)
-        jac[: 2 * n, : 2 * n] = f
-        jac[: 2 * n, 2 * n] = fu @ v
-        jac[: 2 * n, 2 * n + 1] = fw @ v
-        jac[2 * n, n: 2 * n] = tip
-        # real unknowns (Re v, Im v, U, omega); real equations (Re, Im)
-        jr = np.block([
-            [jac[:, : 2 * n].real, -jac[:, : 2 * n].imag, jac[:, 2 * n:].real],
-            [jac[:, : 2 * n].imag, jac[:, : 2 * n].real, jac[:, 2 * n:].imag],
-        ])
-        rr = np.concatenate([res.real, res.imag])
-        d = np.linalg.lstsq(jr, -rr, rcond=None)[0]
-        v = v + d[: 2 * n] + 1j * d[2 * n: 4 * n]
-        u += d[4 * n]
-        om += d[4 * n + 1]
-        if np.max(np.abs(d)) <= tol * max(1.0, np.max(np.abs(v))) and abs(d[4 * n]) < 1e-9 * u:
-            break
-    f = fmat(u, om)
-    du, dw = 1e-6 * u, 1e-6 * om
-    fu = (fmat(u + du, om) - fmat(u - du, om)) / (2 * du)
-    fw = (fmat(u, om + dw) - fmat(u, om - dw)) / (2 * dw)
-    # left null vector: smallest singular vector of F^H
-    _, _, vh = np.linalg.svd(f.conj().T)
-    w = vh[-1].conj()
-    # first harmonic of the cubic terms for X_1 = v (A = 1), from the AFT with amplitude eps
-    eps = 1e-4
-    size = hb.basis.size
-    coeffs = np.zeros((2 * n, size))
-    coeffs[:, 1], coeffs[:, 2] = (eps * v).real, -(eps * v).imag
-    s = system_at(u)
-    gc, _ = hb.nonlinear(coeffs, om, s.dt)
-    n1 = (gc[:, 1] - 1j * gc[:, 2]) / eps**3 / (s.dt / tau)
-    n1 = np.concatenate([n1, np.zeros(n)])
-    a_u, a_w, b = w.conj() @ fu @ v, w.conj() @ fw @ v, -(w.conj() @ n1)
-    m = np.array([[a_u.real, a_w.real], [a_u.imag, a_w.imag]])
-    mu2, nu2 = np.linalg.solve(m, [b.real, b.imag])
-    # growth-rate slope: F(e^{s dt}; U) v = 0 -> ds/dU = -(w^H F_U v) / (w^H F_s v), F_s = -i F_w
-    ds_du = -a_u / (-1j * a_w)
-    l1 = -mu2 * ds_du.real
-    nf = HopfNormalForm(
-        speed_m_s=u,
-        frequency_hz=om / (2 * math.pi),
-        growth_rate_slope=float(ds_du.real),
-        speed_coefficient=float(mu2),
-        frequency_coefficient=float(nu2 / (2 * math.pi)),
-        lyapunov_coefficient=float(l1),
-    )
-    return nf, u, om, v
-
-
-# ---------------------------------------------------------------------------------------------
-# driver
-
-
-class _Tracker:
-    """Floquet multipliers of the full model followed along the branch (structural Hill).
-
-    The Hill problem with the aerodynamics eliminated, T(mu) p = 0
-    (:func:`~flagflutter.cubic.harmonic_balance.structural_hill`), is solved by Newton's
-    method for the phase multiplier (the check, exactly 1), the amplitude multiplier (seeded at
-    the first point by the normal form, sigma = 2 l1 A^2) and one multiplier of each
-    non-critical structural branch (seeded by its linear eigenvalue at the Hopf point); each
-    later point starts from the previous one. The aerodynamic (wake) multipliers are not
-    followed: they are those of the linear wake, far inside the unit circle.
-    """
-
-    def __init__(self, hb, nf, flutter, system_at, tip) -> None:
-        self.hb, self.nf, self.flutter, self.system_at, self.tip = hb, nf, flutter, system_at, tip
-        self.roots: list[tuple[complex, NDArray]] | None = None
-
-    def _seeds(self, c: Array, om: float, system) -> list[tuple[complex, NDArray]]:
-        hb, n = self.hb, self.hb.n
-        dt = system.dt
-        nh = 2 * hb.harmonics + 1
-        amp = float(np.hypot(*(self.tip @ c[n:, 1:3])))
-        seeds = [
-            (1.0 + 0j, hill_vector_of_orbit(hb, c, derivative=True)),
-            (complex(np.exp(2 * self.nf.lyapunov_coefficient * amp**2 * dt)),
-             hill_vector_of_orbit(hb, c, derivative=False)),
-        ]
-        fl = self.flutter
-        u_h = self.nf.speed_m_s
-        for b in range(n):
-            if b == fl.critical_branch:
-                continue
-            s_lin = complex(np.interp(u_h, fl.speeds, fl.eigenvalues[:, b].real)
-                            + 1j * np.interp(u_h, fl.speeds, fl.eigenvalues[:, b].imag))
-            z = np.exp(s_lin * dt)
-            f = system.structural_matrix(complex(z))
-            vec = np.linalg.svd(f)[2][-1].conj()
-            p = np.zeros((nh, 2 * n), dtype=complex)
-            p[hb.harmonics] = vec
-            seeds.append((complex(z), p.reshape(-1)))
-        return seeds
-
-    def update(self, c: Array, om: float, system) -> tuple[float, float]:
-        from flagflutter.cubic.harmonic_balance import amplitude_multiplier, refine_multiplier
-
-        seeds = self.roots if self.roots is not None else self._seeds(c, om, system)
-        steps_per_period = 2 * math.pi / om / system.dt
-        new, rho = [], []
-        for k, (mu0, p0) in enumerate(seeds):
-            if k == 1:  # the amplitude mode: real, next to the phase root
-                lam0 = float(np.log(abs(mu0)) * steps_per_period)
-                lam, ok = amplitude_multiplier(self.hb, c, om, system, lam0)
-                if not ok:
-                    lam = lam0
-                mu = complex(math.exp(lam / steps_per_period))
-                new.append((mu, p0))
-                rho.append(math.exp(lam))
-                continue
-            mu, p, ok = refine_multiplier(self.hb, c, om, system, mu0, p0)
-            if not ok:
-                mu, p = mu0, p0
-            new.append((mu, p))
-            rho.append(np.exp(np.log(complex(mu)) * steps_per_period))
-        self.roots = new
-        err = float(abs(rho[0] - 1.0))
-        return float(max(abs(r) for r in rho[1:])), err
-
-
 def _shape_stats(model: AeroelasticModel, coeffs: Array, basis) -> tuple[float, float]:
     """Peak |w(L)/L| and peak |w'| over the period (samples of the HB signal)."""
     from flagflutter.structure.modes import mode_shapes
@@ -611,7 +242,7 @@ def run_branches(
     stability: bool = True,
     hill: str = "auto",
     model: AeroelasticModel | None = None,
-    flutter=None,
+    flutter: FlutterResult | None = None,
     progress: Callable[[int, int], None] | None = None,
 ) -> BranchResult:
     """Follow the limit-cycle branch from the flutter (Hopf) point.
@@ -654,8 +285,6 @@ def run_branches(
     -------
     BranchResult
     """
-    from flagflutter.linear.flutter import run_flutter
-
     case = case if case is not None else Case()
     aero = str(aero)
     if aero not in ("full", "rom"):
@@ -698,9 +327,8 @@ def run_branches(
     k = int(np.argmax(np.abs(v[n:])))
     v = v * (abs(v[n + k]) / v[n + k])  # q_k real positive
     v = v / (tip @ v[n:])  # tip amplitude 1 (keeps q_k real: tip . v_q is real here)
-    prob = _Problem(hb, system_at, (n + k, 2), u_h, om_h)
+    prob = AugmentedProblem(hb, system_at, (n + k, 2), u_h, om_h)
     size = hb.basis.size
-    notes: list[str] = []
 
     def initial(amplitude: float) -> Array:
         c = np.zeros((2 * n, size))
@@ -715,7 +343,7 @@ def run_branches(
     a_start = 2e-3
     for amp in (a_start, 2 * a_start):
         y0 = initial(amp)
-        y, _, ok = _newton(prob, y0, amp_row, y0[(n + k) * size + 1], tol, 30)
+        y, _, ok = augmented_newton(prob, y0, amp_row, y0[(n + k) * size + 1], tol, 30)
         if not ok:
             raise RuntimeError("harmonic balance did not converge near the Hopf point")
         pts_y.append(y)
@@ -729,7 +357,7 @@ def run_branches(
     wv = weights()
 
     method = ("tracked" if aero == "full" else "dense") if hill == "auto" else hill
-    tracker = _Tracker(hb, nf, flutter, system_at, tip) if method == "tracked" else None
+    tracker = MultiplierTracker(hb, nf, flutter, system_at, tip) if method == "tracked" else None
 
     def make_point(y: Array) -> BranchPoint:
         c, om, u = prob.split(y)
@@ -753,54 +381,10 @@ def run_branches(
             coefficients=c.copy(),
         )
 
-    points = [make_point(y) for y in pts_y]
-    t_prev = (pts_y[1] - pts_y[0]) * wv
-    t_prev /= np.linalg.norm(t_prev)
-    ds = step
-    y = pts_y[1]
-    stop = "max_points"
-    folds: list[float] = []
-    while len(points) < max_points:
-        t = _tangent(prob, y, t_prev / wv) * 1.0
-        tw = t * wv
-        tw /= np.linalg.norm(tw)
-        if tw @ t_prev < 0:
-            tw = -tw
-        t_scaled = tw / wv  # step in unknowns for unit scaled arclength
-        accepted = False
-        while ds >= 1e-5:
-            y_pred = y + ds * t_scaled
-            row = tw * wv
-            y_new, it, ok = _newton(prob, y_pred, row, row @ y_pred, tol, 12)
-            if ok and y_new[hb.size + 1] > 0:
-                accepted = True
-                break
-            ds *= 0.5
-        if not accepted:
-            stop = "step_too_small"
-            notes.append(f"continuation stopped: no convergence with step {ds:.1e}")
-            break
-        dy = (y_new - y) * wv
-        t_new = dy / np.linalg.norm(dy)
-        y, t_prev = y_new, t_new
-        pt = make_point(y)
-        points.append(pt)
-        if len(points) >= 3:
-            fold = _fold_between(points[-3:])
-            if fold is not None:
-                folds.append(fold)
-        if progress is not None:
-            progress(len(points), max_points)
-        if it <= 4:
-            ds = min(step_max, 1.5 * ds)
-        elif it > 8:
-            ds *= 0.5
-        if pt.speed_m_s > speed_max or pt.speed_m_s < speed_min:
-            stop = "speed_range"
-            break
-        if pt.rms_tip_w_over_l > amplitude_max:
-            stop = "amplitude_max"
-            break
+    points, folds, stop, notes = continue_branch(
+        prob, pts_y[0], pts_y[1], wv, make_point, step=step, step_max=step_max, tol=tol,
+        max_points=max_points, speed_min=speed_min, speed_max=speed_max,
+        amplitude_max=amplitude_max, progress=progress)
     stab = [p.stable for p in points if p.stable is not None]
     if stability and len(stab) > 2:
         flips = sum(1 for a, b in zip(stab, stab[1:], strict=False) if a != b)
@@ -845,13 +429,13 @@ def limit_cycle_at_speed(
     k = int(np.argmax(np.abs(c[n:, 1]))) + n
     if abs(c[k, 2]) > 1e-12 * max(1.0, abs(c[k, 1])):
         k = next(i for i in range(n, 2 * n) if abs(c0[i, 2]) <= 1e-12 * max(1.0, abs(c0[i, 1])))
-    prob = _Problem(hb, system_at, (k, 2), result.hopf.speed_m_s,
+    prob = AugmentedProblem(hb, system_at, (k, 2), result.hopf.speed_m_s,
                     2 * math.pi * result.hopf.frequency_hz)
     y0 = np.concatenate([c.ravel(), [best.frequency_hz / result.hopf.frequency_hz,
                                      speed / result.hopf.speed_m_s]])
     row = np.zeros(hb.size + 2)
     row[-1] = 1.0
-    y, _, ok = _newton(prob, y0, row, speed / result.hopf.speed_m_s, tol, 30)
+    y, _, ok = augmented_newton(prob, y0, row, speed / result.hopf.speed_m_s, tol, 30)
     if not ok:
         raise RuntimeError(f"harmonic balance did not converge at {speed} m/s")
     cc, om, u = prob.split(y)
@@ -863,21 +447,3 @@ def limit_cycle_at_speed(
         coefficients=cc.copy(),
     )
 
-
-def _fold_between(last: list[BranchPoint]) -> float | None:
-    """Fold speed if the speed turns at the middle of three branch points, else None.
-
-    The vertex of the parabola through (amplitude, speed) of the three points (the amplitude
-    is monotonic through a fold in speed).
-    """
-    u = [p.speed_m_s for p in last]
-    a = [p.rms_tip_w_over_l for p in last]
-    if (u[1] - u[0]) * (u[2] - u[1]) >= 0:
-        return None
-    coef = np.polyfit(a, u, 2)
-    if coef[0] == 0 or len(set(a)) < 3:
-        return float(u[1])
-    a_v = -coef[1] / (2 * coef[0])
-    if not min(a) <= a_v <= max(a):
-        return float(u[1])
-    return float(np.polyval(coef, a_v))

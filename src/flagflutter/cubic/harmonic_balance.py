@@ -29,11 +29,9 @@ Coefficient layout. A real periodic signal is stored as 2H+1 reals
 complex harmonic is X_j = c_j - i s_j. The structural state theta = (qdot, q) has coefficients of
 shape (2n, 2H+1); qdot is d q / d(t/tau) (nondimensional), q in units of L.
 
-Stability (Hill's method, discrete form): a perturbation mu^k sum_m p_m e^{i m omega t_k}
-(m = -H..H) of the linearised step gives the generalised eigenproblem
-sum_m [(mu z_m L2 + L1) delta_jm + (mu z_m J'_{j-m} + J0_{j-m}) rows_v] p_m = 0, with J', J0 the
-Fourier coefficients of dg/dtheta_{k+1}, dg/dtheta_k along the orbit. The per-period Floquet
-multipliers are rho = exp(sigma P), sigma = ln(mu)/dt; one of them is exactly 1 (phase).
+Stability: the Floquet multipliers of a solution, by Hill's method, are in
+:mod:`flagflutter.cubic.floquet` (on :meth:`HarmonicBalance.local_jacobians` and
+:meth:`HarmonicBalance.hill_jacobian_real`).
 """
 
 from __future__ import annotations
@@ -44,7 +42,6 @@ from functools import cached_property
 from typing import Protocol
 
 import numpy as np
-import scipy.linalg as sla
 from numpy.typing import NDArray
 
 from flagflutter.structure.cubic_terms import Nonlinearity
@@ -54,7 +51,6 @@ __all__ = [
     "FourierBasis",
     "HarmonicBalance",
     "LinearOperator",
-    "hill_multipliers",
     "tip_rms",
 ]
 
@@ -380,232 +376,3 @@ class HarmonicBalance:
         kern = np.exp(-1j * np.outer(orders, b.phases)) / b.samples  # (4H+1, N)
         return (np.einsum("ls,iks->lik", kern, jn), np.einsum("ls,iks->lik", kern, j0))
 
-
-def hill_multipliers(
-    hb: HarmonicBalance,
-    coeffs: Array,
-    omega: float,
-    system,
-) -> tuple[CArray, CArray, int]:
-    """Floquet multipliers of a limit cycle by Hill's method on a state-space system.
-
-    Parameters
-    ----------
-    hb : HarmonicBalance
-    coeffs : ndarray, shape (2n, 2H+1)
-        The limit cycle.
-    omega : float
-        rad/s.
-    system : DiscreteSystem
-        A state-space system (``pencil()``) with the same dt as the HB solution: the ROM, the
-        structure alone, or the full model (then the Hill problem has (2H+1)(na+2n) unknowns).
-
-    Returns
-    -------
-    rho : ndarray, complex, shape (k,)
-        Per-period multipliers exp(sigma P), one per Floquet exponent, sorted by decreasing
-        modulus. Of the 2H+1 copies sigma + i m omega of each exponent in the Hill problem the
-        one whose eigenvector is centred on harmonic 0 is kept.
-    sigma : ndarray, complex, shape (k,)
-        Floquet exponents, 1/s.
-    trivial : int
-        Index in ``rho`` of the phase multiplier (eigenvector closest to d theta / d phi).
-    """
-    n, big_h = hb.n, hb.harmonics
-    dt = system.dt
-    l2, l1 = system.pencil()
-    na = system.n_aero
-    m = na + 2 * n
-    orders = np.arange(-big_h, big_h + 1)
-    nh = len(orders)
-    z = np.exp(1j * orders * omega * dt)
-    jn, j0 = hb.local_jacobians(coeffs, omega, dt)
-    a_big = np.zeros((nh * m, nh * m), dtype=complex)
-    b_big = np.zeros((nh * m, nh * m), dtype=complex)
-    for jj in range(nh):
-        blk = slice(jj * m, (jj + 1) * m)
-        a_big[blk, blk] += l1
-        b_big[blk, blk] += z[jj] * l2
-        r0 = jj * m + na
-        for mm in range(nh):
-            lag = orders[jj] - orders[mm] + 2 * big_h
-            c0 = mm * m + na
-            a_big[r0:r0 + n, c0:c0 + 2 * n] += j0[lag]
-            b_big[r0:r0 + n, c0:c0 + 2 * n] += z[mm] * jn[lag]
-    mu, vec = sla.eig(-a_big, b_big)
-    ok = np.isfinite(mu) & (np.abs(mu) > 1e-300)
-    mu, vec = mu[ok], vec[:, ok]
-    # structural part of each eigenvector by harmonic: weights (nh, k)
-    vs = vec.reshape(nh, m, -1)[:, na:, :]
-    w = np.sum(np.abs(vs) ** 2, axis=1)
-    centre = (orders @ w) / np.sum(w, axis=0)
-    keep = (centre > -0.5) & (centre <= 0.5)
-    mu, vs = mu[keep], vs[:, :, keep]
-    sigma = np.log(mu.astype(complex)) / dt
-    period = 2.0 * math.pi / omega
-    rho = np.exp(sigma * period)
-    # the phase mode: p_m = i m X_m (complex harmonics of d theta / d phi)
-    x = hb.basis.complex_harmonics(coeffs)  # (2n, H+1), x(phi) = Re sum X_j e^{ij phi}
-    t = np.zeros((nh, 2 * n), dtype=complex)
-    for jj, o in enumerate(orders):
-        if o > 0:
-            t[jj] = 0.5j * o * x[:, o]
-        elif o < 0:
-            t[jj] = np.conj(0.5j * (-o) * x[:, -o])
-    tv = t.reshape(-1)
-    vv = vs.reshape(nh * 2 * n, -1)
-    align = np.abs(tv.conj() @ vv) / (np.linalg.norm(tv) * np.linalg.norm(vv, axis=0) + 1e-300)
-    order = np.argsort(-np.abs(rho))
-    rho, sigma, align = rho[order], sigma[order], align[order]
-    trivial = int(np.argmax(align))
-    return rho, sigma, trivial
-
-
-def structural_hill(
-    hb: HarmonicBalance, coeffs: Array, omega: float, system, mu: complex
-) -> tuple[CArray, CArray]:
-    """Hill matrix with the aerodynamics eliminated, T(mu), and dT/dmu.
-
-    For a perturbation mu^k sum_m p_m e^{i m omega t_k} (m = -H..H, p_m structural, shape 2n),
-    block (j, m) of T is delta_jm F(mu z_j) + [J0_{j-m} + mu z_m J'_{j-m}; 0]: the exact
-    aerodynamics of ``system`` (full model, ROM or condensed) enters through F. Its roots
-    mu are the per-step Floquet multipliers (those of the aerodynamic states excepted).
-
-    Returns
-    -------
-    t, dt_dmu : ndarray, complex, shape (2n (2H+1), 2n (2H+1))
-    """
-    n, big_h = hb.n, hb.harmonics
-    orders = np.arange(-big_h, big_h + 1)
-    nh = len(orders)
-    z = np.exp(1j * orders * omega * system.dt)
-    jn, j0 = hb.local_jacobians(coeffs, omega, system.dt)
-    m2 = 2 * n
-    t = np.zeros((nh * m2, nh * m2), dtype=complex)
-    dt_ = np.zeros_like(t)
-    for jj in range(nh):
-        f, df = _f_and_derivative(system, complex(mu * z[jj]))
-        blk = slice(jj * m2, (jj + 1) * m2)
-        t[blk, blk] += f
-        dt_[blk, blk] += z[jj] * df
-        r0 = jj * m2
-        for mm in range(nh):
-            lag = orders[jj] - orders[mm] + 2 * big_h
-            c0 = mm * m2
-            t[r0:r0 + n, c0:c0 + m2] += j0[lag] + mu * z[mm] * jn[lag]
-            dt_[r0:r0 + n, c0:c0 + m2] += z[mm] * jn[lag]
-    return t, dt_
-
-
-def _f_and_derivative(system, z: complex) -> tuple[CArray, CArray]:
-    if getattr(system, "n_aero", 1) == 0:
-        return z * system.d2 + system.d1, system.d2.astype(complex)
-    return system.structural_matrix_and_derivative(z)
-
-
-def refine_multiplier(
-    hb: HarmonicBalance,
-    coeffs: Array,
-    omega: float,
-    system,
-    mu0: complex,
-    p0: CArray,
-    *,
-    tol: float = 1e-12,
-    max_iter: int = 30,
-) -> tuple[complex, CArray, bool]:
-    """Newton on T(mu) p = 0, p0^H p = 1 from (mu0, p0): one Floquet multiplier per step.
-
-    Returns (mu, p, converged).
-    """
-    p = np.asarray(p0, dtype=complex) / np.vdot(p0, p0)
-    c = np.asarray(p0, dtype=complex)
-    mu = complex(mu0)
-    size = p.size
-    for _ in range(max_iter):
-        t, dt_ = structural_hill(hb, coeffs, omega, system, mu)
-        jac = np.zeros((size + 1, size + 1), dtype=complex)
-        jac[:size, :size] = t
-        jac[:size, size] = dt_ @ p
-        jac[size, :size] = c.conj()
-        res = np.concatenate([t @ p, [np.vdot(c, p) - 1.0]])
-        try:
-            d = np.linalg.solve(jac, -res)
-        except np.linalg.LinAlgError:
-            return mu, p, False
-        p = p + d[:size]
-        mu = mu + d[size]
-        if not np.isfinite(mu):
-            return mu, p, False
-        if abs(d[size]) <= tol * max(1.0, abs(mu)):
-            return mu, p, True
-    return mu, p, False
-
-
-def hill_vector_of_orbit(hb: HarmonicBalance, coeffs: Array, derivative: bool) -> CArray:
-    """Complex Hill vector (m = -H..H) of the orbit (amplitude direction) or of d/dphi (phase).
-
-    Returns shape (2n (2H+1),).
-    """
-    big_h = hb.harmonics
-    x = hb.basis.complex_harmonics(coeffs)
-    orders = np.arange(-big_h, big_h + 1)
-    out = np.zeros((len(orders), coeffs.shape[0]), dtype=complex)
-    for jj, o in enumerate(orders):
-        fac = 0.5j * abs(o) if derivative else 0.5
-        if o > 0:
-            out[jj] = fac * x[:, o]
-        elif o < 0:
-            out[jj] = np.conj(fac * x[:, -o])
-        elif not derivative:
-            out[jj] = x[:, 0]
-    return out.reshape(-1)
-
-
-def amplitude_multiplier(
-    hb: HarmonicBalance,
-    coeffs: Array,
-    omega: float,
-    system: LinearOperator,
-    lam0: float,
-    *,
-    tol: float = 1e-10,
-    max_iter: int = 40,
-) -> tuple[float, bool]:
-    """The real Floquet exponent per period, lambda = ln rho, of the amplitude mode.
-
-    Roots of det J(mu) for real mu = exp(lambda dt / P) (:meth:`HarmonicBalance.
-    hill_jacobian_real`), with the phase root mu = 1 divided out:
-    f(lambda) = det J(mu(lambda)) / lambda, by the secant method from ``lam0``.
-
-    Returns (lambda, converged); rho = exp(lambda), stable if lambda < 0.
-    """
-    period = 2.0 * math.pi / omega
-    steps = period / system.dt
-
-    def f(lam: float) -> tuple[float, float]:
-        sign, logdet = np.linalg.slogdet(hb.hill_jacobian_real(coeffs, omega, system,
-                                                                 math.exp(lam / steps)))
-        return float(sign), float(logdet) - math.log(abs(lam))
-
-    ref = None
-
-    def g(lam: float) -> float:
-        nonlocal ref
-        sgn, val = f(lam)
-        if ref is None:
-            ref = val
-        return sgn * math.copysign(1.0, lam) * math.exp(val - ref)
-
-    x0 = float(lam0) if abs(lam0) > 1e-12 else -1e-9
-    x1 = x0 * 1.01 + math.copysign(1e-10, x0)
-    g0, g1 = g(x0), g(x1)
-    for _ in range(max_iter):
-        if g1 == g0:
-            return x1, False
-        x2 = x1 - g1 * (x1 - x0) / (g1 - g0)
-        if abs(x2 - x1) <= tol * max(1e-3, abs(x2)):
-            return x2, True
-        x0, g0 = x1, g1
-        x1, g1 = x2, g(x2)
-    return x1, False
