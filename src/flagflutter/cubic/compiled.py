@@ -84,18 +84,25 @@ def _residual(th, theta, h, k2, ma, mb, mt, use_k, use_m):
     return g, jac
 
 
+def _pivot(a, c, m):
+    """Partial pivoting: the row r >= c of the largest |a[r, c]| (the first of equals) and
+    that modulus."""
+    p = c
+    big = abs(a[c, c])
+    for r in range(c + 1, m):
+        if abs(a[r, c]) > big:
+            big = abs(a[r, c])
+            p = r
+    return p, big
+
+
 def _solve_small(a, b):
     """Solve a x = b for a small dense a by Gaussian elimination with partial pivoting."""
     m = a.shape[0]
     a = a.copy()
     x = b.copy()
     for c in range(m):
-        p = c
-        big = abs(a[c, c])
-        for r in range(c + 1, m):
-            if abs(a[r, c]) > big:
-                big = abs(a[r, c])
-                p = r
+        p, big = _pivot(a, c, m)
         if big == 0.0:
             x[:] = np.nan
             return x
@@ -182,6 +189,7 @@ def march_loop_python(
 
 
 if HAVE_NUMBA:
+    _pivot = numba.njit(cache=True, inline="always")(_pivot)
     _contract = numba.njit(cache=True)(_contract)
     _residual = numba.njit(cache=True)(_residual)
     _solve_small = numba.njit(cache=True)(_solve_small)
@@ -205,12 +213,7 @@ else:  # pragma: no cover
 def _lu_inplace(a, piv, m):
     """LU factorisation with partial pivoting in place; False if exactly singular."""
     for c in range(m):
-        p = c
-        big = abs(a[c, c])
-        for r in range(c + 1, m):
-            if abs(a[r, c]) > big:
-                big = abs(a[r, c])
-                p = r
+        p, big = _pivot(a, c, m)
         piv[c] = p
         if big == 0.0:
             return False

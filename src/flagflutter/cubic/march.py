@@ -194,6 +194,39 @@ def _harmonic_arrays(harmonic: tuple | None, n: int) -> tuple[NDArray, float, fl
     return np.asarray(harmonic[0], dtype=float), float(harmonic[1]), phase
 
 
+def _chunk(steps: int, record_every: int) -> int:
+    """Steps per kernel call: about a hundredth of the march, a multiple of ``record_every``."""
+    return max(record_every, (steps // 100) // record_every * record_every or record_every)
+
+
+def _kernel_cause(status: int, max_iter: int, max_tip: float) -> str:
+    """Why a compiled kernel stopped (``status`` not ``compiled.OK``)."""
+    return {
+        compiled.NEWTON_FAILED: f"Newton's method did not converge in {max_iter} "
+        "iterations",
+        compiled.NON_FINITE: "non-finite state in Newton's method",
+        compiled.TOO_LARGE: f"trailing-edge |w/L| exceeded {max_tip:g}",
+    }[status]
+
+
+def _result(out_q: NDArray, out_v: NDArray, rec: int, t0: float, dt: float, record_every: int,
+            tip_values: NDArray, aero_state: NDArray, theta: NDArray,
+            divergence: Divergence | None, newton_iterations: int) -> MarchResult:
+    """The :class:`MarchResult` of the first ``rec`` records."""
+    tq, tv = out_q[:rec], out_v[:rec]
+    return MarchResult(
+        t=t0 + np.arange(rec) * dt * record_every,
+        q=tq,
+        qdot=tv,
+        tip=tq @ tip_values,
+        aero_state=aero_state,
+        theta=theta,
+        dt=dt,
+        divergence=divergence,
+        newton_iterations=newton_iterations,
+    )
+
+
 def _march_compiled(
     stepper: Stepper,
     theta0: NDArray,
@@ -224,7 +257,7 @@ def _march_compiled(
     else:
         t_a, g_a, h_a = np.zeros((0, 0)), np.zeros((0, 2 * n)), np.zeros((0, 2 * n))
         k_a = np.zeros((2 * n, 0))
-    chunk = max(record_every, (steps // 100) // record_every * record_every or record_every)
+    chunk = _chunk(steps, record_every)
     done, rec, max_it, status = 0, 1, 0, compiled.OK
     while done < steps:
         todo = min(chunk, steps - done)
@@ -245,25 +278,10 @@ def _march_compiled(
     divergence = None
     if status != compiled.OK:
         tip = float(np.asarray(tip_values) @ theta[n:])
-        cause = {
-            compiled.NEWTON_FAILED: f"Newton's method did not converge in {stepper.max_iter} "
-            "iterations",
-            compiled.NON_FINITE: "non-finite state in Newton's method",
-            compiled.TOO_LARGE: f"trailing-edge |w/L| exceeded {max_tip:g}",
-        }[status]
-        divergence = Divergence(t0 + done * dt, tip, cause)
-    tq, tv = out_q[:rec], out_v[:rec]
-    return MarchResult(
-        t=t0 + np.arange(rec) * dt * record_every,
-        q=tq,
-        qdot=tv,
-        tip=tq @ np.asarray(tip_values, dtype=float),
-        aero_state=a,
-        theta=theta,
-        dt=dt,
-        divergence=divergence,
-        newton_iterations=max_it,
-    )
+        divergence = Divergence(t0 + done * dt, tip,
+                                _kernel_cause(status, stepper.max_iter, max_tip))
+    return _result(out_q, out_v, rec, t0, dt, record_every, np.asarray(tip_values, dtype=float),
+                   a, theta, divergence, max_it)
 
 
 def _reduced_newton(s_mat: NDArray, n: int) -> tuple[NDArray, NDArray, NDArray, NDArray]:
@@ -311,7 +329,7 @@ def _march_split(
     p_mat, q_inv, s_red, svq_qi = _reduced_newton(sp.s_mat, n)
     tip = np.asarray(tip_values, dtype=float)
     # chunks only to report progress: each kernel call costs ~10 us of argument dispatch
-    chunk = max(record_every, (steps // 100) // record_every * record_every or record_every)
+    chunk = _chunk(steps, record_every)
     if progress is None:
         chunk = max(steps, 1)
     done, rec, max_it, status = 0, 1, 0, compiled.OK
@@ -335,27 +353,11 @@ def _march_split(
             progress(done / steps)
     divergence = None
     if status != compiled.OK:
-        cause = {
-            compiled.NEWTON_FAILED: f"Newton's method did not converge in {max_iter} "
-            "iterations",
-            compiled.NON_FINITE: "non-finite state in Newton's method",
-            compiled.TOO_LARGE: f"trailing-edge |w/L| exceeded {max_tip:g}",
-        }[status]
         t_stop = done if status == compiled.TOO_LARGE else done + 1
-        divergence = Divergence(t0 + t_stop * dt, float(tip @ theta[n:]), cause)
+        divergence = Divergence(t0 + t_stop * dt, float(tip @ theta[n:]),
+                                _kernel_cause(status, max_iter, max_tip))
     a = a_start if done == 0 else sp.expand(y_prev, ad_prev, theta_prev, ad, theta)
-    tq, tv = out_q[:rec], out_v[:rec]
-    return MarchResult(
-        t=t0 + np.arange(rec) * dt * record_every,
-        q=tq,
-        qdot=tv,
-        tip=tq @ tip,
-        aero_state=a,
-        theta=theta,
-        dt=dt,
-        divergence=divergence,
-        newton_iterations=max_it,
-    )
+    return _result(out_q, out_v, rec, t0, dt, record_every, tip, a, theta, divergence, max_it)
 
 
 def march(
@@ -426,10 +428,7 @@ def march(
     n = stepper.n
     a = np.zeros(system.n_aero) if aero0 is None else np.asarray(aero0, dtype=float).copy()
     theta = np.asarray(theta0, dtype=float).copy()
-    k_rec = steps // record_every + 1
-    tq = np.empty((k_rec, n))
-    tv = np.empty((k_rec, n))
-    tq[0], tv[0] = theta[n:], theta[:n]
+    tq, tv = _records(theta, steps, record_every)
     rec = 1
     max_it = 0
     divergence = None
@@ -453,16 +452,4 @@ def march(
             rec += 1
         if progress is not None and k % tick == 0:
             progress(k / steps)
-    tq, tv = tq[:rec], tv[:rec]
-    t = t0 + np.arange(rec) * dt * record_every
-    return MarchResult(
-        t=t,
-        q=tq,
-        qdot=tv,
-        tip=tq @ tip_values,
-        aero_state=a,
-        theta=theta,
-        dt=dt,
-        divergence=divergence,
-        newton_iterations=max_it,
-    )
+    return _result(tq, tv, rec, t0, dt, record_every, tip_values, a, theta, divergence, max_it)

@@ -33,7 +33,11 @@ from numpy.typing import NDArray
 
 from flagflutter.errors import InputError
 from flagflutter.linear.system import AeroelasticModel
-from flagflutter.linear.transfer import CondensedKernel, wake_transfer_derivative
+from flagflutter.linear.transfer import (
+    CondensedKernel,
+    EliminatedSystem,
+    wake_transfer_derivative,
+)
 
 __all__ = ["FactoredKernel", "FactoredSystem", "factored_kernel", "factored_system",
            "wake_projection"]
@@ -112,7 +116,7 @@ def factored_kernel(model: AeroelasticModel) -> FactoredKernel:
 
 
 @dataclass(frozen=True)
-class FactoredSystem:
+class FactoredSystem(EliminatedSystem):
     """Full-model F(z) at one speed through :class:`FactoredKernel`.
 
     Same interface as :class:`~flagflutter.linear.transfer.CondensedSystem` (``dt``, ``n_struct``,
@@ -126,10 +130,6 @@ class FactoredSystem:
     force: float  # -h lambda, the force-row factor
     d2: Array
     d1: Array
-
-    @property
-    def n_struct(self) -> int:
-        return self.d2.shape[0]
 
     def structural_matrix_and_derivative(
         self, z: complex
@@ -172,9 +172,6 @@ class FactoredSystem:
         f[:n] += cz_y
         df[:n] += c2_y + cz_dy
         return f, df
-
-    def structural_matrix(self, z: complex) -> NDArray[np.complex128]:
-        return self.structural_matrix_and_derivative(z)[0]
 
 
 def _f_and_df_loops(pw, pe, force, d2, d1, z, relaxation, n):

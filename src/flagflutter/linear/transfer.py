@@ -30,7 +30,7 @@ from numpy.typing import NDArray
 from flagflutter.aero.kernel import horseshoe_downwash, vortex_2d_downwash
 from flagflutter.aero.lattice import Lattice, symmetric_strip_basis
 
-__all__ = ["CondensedKernel", "CondensedSystem", "wake_transfer_derivative"]
+__all__ = ["CondensedKernel", "CondensedSystem", "EliminatedSystem", "wake_transfer_derivative"]
 
 
 def wake_transfer_derivative(
@@ -142,8 +142,21 @@ class CondensedKernel:
         return self.body + v @ sums, dv @ sums
 
 
+class EliminatedSystem:
+    """What a system with ``d2`` and ``structural_matrix_and_derivative(z)`` (F(z), dF/dz)
+    derives from them: ``n_struct`` and F(z) alone (a base of the frozen dataclasses
+    :class:`CondensedSystem` and :class:`~flagflutter.linear.factored.FactoredSystem`)."""
+
+    @property
+    def n_struct(self) -> int:
+        return self.d2.shape[0]
+
+    def structural_matrix(self, z: complex) -> NDArray[np.complex128]:
+        return self.structural_matrix_and_derivative(z)[0]
+
+
 @dataclass(frozen=True)
-class CondensedSystem:
+class CondensedSystem(EliminatedSystem):
     """Full-model eliminated structural problem F(z) theta = 0 at one speed (wake condensed).
 
     Offers the same ``dt`` / ``structural_matrix_and_derivative`` interface as
@@ -170,10 +183,6 @@ class CondensedSystem:
     d2: NDArray[np.float64]
     d1: NDArray[np.float64]
 
-    @property
-    def n_struct(self) -> int:
-        return self.d2.shape[0]
-
     def structural_matrix_and_derivative(
         self, z: complex
     ) -> tuple[NDArray[np.complex128], NDArray[np.complex128]]:
@@ -186,6 +195,3 @@ class CondensedSystem:
         f = z * self.d2 + self.d1 + cz @ y
         df = self.d2 + self.c2 @ y + cz @ dy
         return f, df
-
-    def structural_matrix(self, z: complex) -> NDArray[np.complex128]:
-        return self.structural_matrix_and_derivative(z)[0]
