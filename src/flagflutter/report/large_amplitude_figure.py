@@ -71,7 +71,7 @@ def draw_large_amplitude(axes: Sequence, variants: Mapping[str, Sequence[Any]], 
     ----------
     axes : (Axes, Axes)
     variants : mapping
-        Label -> results in run order (:class:`~flagflutter.large_amplitude.lco.
+        Label -> results in run order (:class:`~flagflutter.large_amplitude.limit_cycle.
         LargeAmplitudeLcoResult` or their ``to_dict()``/``summary()`` dicts: ``speed_m_s``,
         ``direction``, ``outcome``, ``rms_tip_w_over_l``, ``frequency_hz``).
     flutter_speed_m_s : float, optional
