@@ -1,0 +1,98 @@
+"""The ``flagflutter`` command line: a thin layer over the public Python functions.
+
+Every command takes an optional positional CASE file (default: the built-in paper case),
+repeatable ``--set SECTION.FIELD=VALUE`` overrides and ``--json``. With ``--json`` exactly one
+JSON object is printed on stdout and nothing else (anything an analysis prints goes to stderr;
+non-finite numbers become ``null``, complex numbers ``{"real": .., "imag": ..}``); otherwise the
+output is human-readable. Progress and log messages go to stderr.
+
+Bad input (:class:`flagflutter.errors.InputError`, including
+:class:`flagflutter.case.CaseError`) ends the command with a one-line ``error: ...`` on stderr
+and exit status 2, without a traceback. Analysis modules are imported inside the commands, so
+this package imports without them.
+
+Layout: :mod:`flagflutter.cli.common` holds the plumbing every command uses (option types, the
+case with its overrides, output, errors, the lazy import of analyses);
+:mod:`flagflutter.cli.tables` the human-readable tables; one module per command or group
+(``case``, ``modes``, ``flutter``, ``lco``, ``branches``, ``forced``, ``sweep``, ``reproduce``,
+``aero``, ``bench``) holds plain functions, registered on :data:`app` here.
+"""
+
+from __future__ import annotations
+
+import sys
+from typing import Annotated
+
+import typer
+
+from flagflutter import __version__
+from flagflutter.cli import aero, bench, branches, case, flutter, forced, lco, modes, reproduce
+from flagflutter.cli import sweep as sweep_cmd
+from flagflutter.cli.common import EXIT_INPUT_ERROR, AeroModel, handles_input_errors, one_line
+from flagflutter.errors import InputError
+from flagflutter.jsonable import dumps_json, to_jsonable
+
+__all__ = ["AeroModel", "app", "dumps_json", "main", "to_jsonable"]
+
+app = typer.Typer(
+    name="flagflutter",
+    help="Flutter and limit cycle oscillations of a cantilevered plate behind a rigid support "
+    "(Tang, Yamamoto & Dowell 2003).",
+    no_args_is_help=True,
+    add_completion=False,
+    pretty_exceptions_show_locals=False,
+)
+case_app = typer.Typer(help="Show and check case files.", no_args_is_help=True)
+aero_app = typer.Typer(
+    help="Rigid-wing checks of the vortex lattice (steady lift slope, harmonic heave).",
+    no_args_is_help=True,
+)
+app.add_typer(case_app, name="case")
+app.add_typer(aero_app, name="aero")
+
+
+def _version(value: bool) -> None:
+    if value:
+        typer.echo(f"flagflutter {__version__}")
+        raise typer.Exit()
+
+
+@app.callback()
+def _root(
+    version: Annotated[
+        bool,
+        typer.Option(
+            "--version", callback=_version, is_eager=True, help="Print the version and exit."
+        ),
+    ] = False,
+) -> None:
+    """Flutter and LCO of a cantilevered plate in axial flow (Tang, Yamamoto & Dowell 2003)."""
+
+
+for _group, _name, _command in (
+    (case_app, "show", case.show),
+    (case_app, "check", case.check),
+    (app, "modes", modes.modes),
+    (app, "flutter", flutter.flutter),
+    (app, "lco", lco.lco),
+    (app, "branches", branches.branches),
+    (app, "forced", forced.forced),
+    (app, "sweep", sweep_cmd.sweep),
+    (app, "reproduce", reproduce.reproduce),
+    (aero_app, "steady", aero.steady),
+    (aero_app, "heave", aero.heave),
+    (app, "bench", bench.bench),
+):
+    _group.command(_name)(handles_input_errors(_command))
+del _group, _name, _command
+
+_speed_list = lco.speed_list  # the name scripts/large_amplitude_sweep.py imports
+
+
+def main() -> None:
+    """Console-script entry point (``flagflutter``, ``python -m flagflutter``)."""
+    try:
+        app(prog_name="flagflutter")
+    except InputError as exc:  # backstop: the commands report their own input errors
+        print(f"error: {one_line(exc)}", file=sys.stderr)
+        sys.exit(EXIT_INPUT_ERROR)

@@ -1,0 +1,71 @@
+"""``flagflutter flutter``: the linear flutter speed by eigenvalue tracking."""
+
+from __future__ import annotations
+
+import math
+from typing import Annotated
+
+import typer
+
+from flagflutter.cli.common import (
+    SAVE_SUFFIXES,
+    AeroModel,
+    CaseArg,
+    JsonOpt,
+    SetOpt,
+    emit,
+    function,
+    load,
+    path_option,
+    require_at_least,
+    require_suffix,
+    running,
+    save_result,
+    say,
+)
+from flagflutter.errors import InputError
+
+SaveOpt = path_option(
+    "Write the damping and frequency of every branch against speed (paper Fig. 4) and the "
+    "flutter mode to .nc (NetCDF, needs xarray), or the branches to .csv."
+)
+
+
+def flutter(
+    case: CaseArg = None,
+    overrides: SetOpt = None,
+    aero: Annotated[
+        AeroModel, typer.Option(help="Aerodynamics: the full lattice or the reduced-order model.")
+    ] = AeroModel.FULL,
+    rom_modes: Annotated[
+        int, typer.Option(help="Aerodynamic eigenmodes kept by --aero rom (the paper's Ra).")
+    ] = 11,
+    speed_min: Annotated[float, typer.Option(help="Lowest flow speed searched, m/s.")] = 1.0,
+    speed_max: Annotated[float, typer.Option(help="Highest flow speed searched, m/s.")] = 80.0,
+    save: SaveOpt = None,
+    as_json: JsonOpt = False,
+) -> None:
+    """Linear flutter: the lowest flow speed at which an aeroelastic mode becomes unstable."""
+    c = load(case, overrides)
+    if not (math.isfinite(speed_min) and speed_min > 0.0):
+        raise InputError(f"--speed-min: must be > 0 m/s (got {speed_min!r})")
+    if not (math.isfinite(speed_max) and speed_max > speed_min):
+        raise InputError(
+            f"--speed-max: must be > --speed-min = {speed_min:g} m/s (got {speed_max!r})"
+        )
+    require_at_least("--rom-modes", rom_modes)
+    run_flutter = function("flagflutter.linear.flutter", "run_flutter")
+    rom = f", {rom_modes} aerodynamic modes" if aero is AeroModel.ROM else ""
+    say(f"flutter: case '{c.name}', aero {aero.value}{rom}, "
+        f"U in [{speed_min:g}, {speed_max:g}] m/s")
+    require_suffix(save, "--save", SAVE_SUFFIXES)
+    with running("tracking eigenvalues", not as_json) as advance:
+        result = run_flutter(
+            c,
+            aero=aero.value,
+            rom_modes=rom_modes,
+            speed_range=(speed_min, speed_max),
+            progress=advance,
+        )
+    save_result(save, result, lambda path: path.write_text(result.branches_csv()))
+    emit(result, as_json, f"flutter of case '{c.name}'")

@@ -1,0 +1,330 @@
+"""``flagflutter lco``: limit cycles by time marching, at one speed or a sweep.
+
+Two models share the command: the paper's cubic model (``--model paper``, the default;
+:mod:`flagflutter.cubic.lco`) and the large-amplitude model (``--model large-amplitude``: exact
+plate + nonlinear vortex lattice, :mod:`flagflutter.large_amplitude.lco`,
+docs/large_amplitude_cli.md). Each model refuses the other's options.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Iterable, Sequence
+from pathlib import Path
+from typing import Annotated, Any
+
+import typer
+
+from flagflutter.case import Case
+from flagflutter.cli.common import (
+    PLOT_SUFFIXES,
+    SAVE_SUFFIXES,
+    Advance,
+    AeroModel,
+    CaseArg,
+    JsonOpt,
+    NonlinearityOpt,
+    SetOpt,
+    choices,
+    emit,
+    function,
+    load,
+    path_option,
+    print_json,
+    reject,
+    require_suffix,
+    running,
+    save_result,
+    say,
+    stderr,
+    write_rows_csv,
+)
+from flagflutter.cli.tables import fmt_cell
+from flagflutter.errors import InputError
+
+LA = "flagflutter.large_amplitude.lco"
+"""Module of the large-amplitude model's functions."""
+
+DirectionOpt = choices("DirectionOpt", "Order of a speed sweep.", "up", "down", "both")
+LcoModelOpt = choices("LcoModelOpt", "Model of ``flagflutter lco``.", "paper", "large-amplitude")
+LaAerodynamicsOpt = choices(
+    "LaAerodynamicsOpt", "Lattice of the large-amplitude model.", "nonlinear", "linear"
+)
+LaStructureOpt = choices("LaStructureOpt", "Plate of the large-amplitude model.", "exact", "linear")
+LaInterfaceOpt = choices(
+    "LaInterfaceOpt",
+    "How the large-amplitude model's lattice sees the plate (docs/large_amplitude.md).",
+    "exact", "paper", "paper-loads", "paper-downwash",
+)
+
+SaveOpt = path_option(
+    "Single run: the time history (.nc or .csv). Sweep: one row per speed (.csv, rewritten "
+    "after each speed)."
+)
+CheckpointOpt = path_option(
+    "Large-amplitude sweep: folder of per-speed results; a rerun with the same arguments "
+    "resumes after the last finished speed."
+)
+PlotOpt = path_option("Large-amplitude sweep: the amplitude/frequency figure (.png/.svg).")
+SWEEP_CSV = "a sweep is saved as .csv"
+
+
+def speed_list(text: str) -> list[float]:
+    """Parse ``--speeds``: START:STOP:STEP (inclusive of STOP within round-off) or a comma list.
+
+    Parameters
+    ----------
+    text
+        The option's value, speeds in m/s.
+
+    Returns
+    -------
+    list[float]
+        The speeds, in the order given.
+
+    Raises
+    ------
+    InputError
+        Unless 0 < START <= STOP, STEP > 0 (at most 10000 speeds), or all listed speeds > 0.
+    """
+    try:
+        if ":" in text:
+            start, stop, step = (float(v) for v in text.split(":"))
+            if not (step > 0 and stop >= start > 0):
+                raise ValueError
+            count = int(math.floor((stop - start) / step + 1e-9)) + 1
+            if count > 10000:
+                raise ValueError
+            return [round(start + k * step, 12) for k in range(count)]
+        values = [float(v) for v in text.split(",") if v.strip()]
+        if not values or min(values) <= 0:
+            raise ValueError
+        return values
+    except ValueError:
+        raise InputError(
+            f"--speeds: must be START:STOP:STEP with 0 < START <= STOP and STEP > 0, or a "
+            f"comma list of positive speeds in m/s (got '{text}')"
+        ) from None
+
+
+def lco(
+    case: CaseArg = None,
+    overrides: SetOpt = None,
+    speed: Annotated[
+        float | None, typer.Option(help="Flow speed U, m/s.", show_default=False)
+    ] = None,
+    speed_ratio: Annotated[
+        float | None,
+        typer.Option(help="U / U_f of the same model (e.g. 1.017 = 30 / 29.5).",
+                     show_default=False),
+    ] = None,
+    speeds: Annotated[
+        str | None,
+        typer.Option(help="A sweep: START:STOP:STEP or a comma list, m/s.", show_default=False),
+    ] = None,
+    direction: Annotated[
+        DirectionOpt, typer.Option(help="Sweep order; each run starts from the last state.")
+    ] = DirectionOpt.UP,
+    aero: Annotated[
+        AeroModel | None,
+        typer.Option(help="Reduced-order model (the paper's choice) or full lattice "
+                     "(paper model; default rom).", show_default=False),
+    ] = None,
+    rom_modes: Annotated[
+        int | None, typer.Option(help="Aerodynamic eigenmodes of the ROM (Ra) (paper model; "
+                                 "default 11).", show_default=False)
+    ] = None,
+    nonlinearity: Annotated[
+        NonlinearityOpt | None,
+        typer.Option(help="Structural nonlinearities kept (paper model; default full).",
+                     show_default=False),
+    ] = None,
+    duration: Annotated[
+        float | None,
+        typer.Option(help="Simulated time per speed, s (default 20 for the paper model, 3 for "
+                     "large-amplitude).", show_default=False),
+    ] = None,
+    initial_amplitude: Annotated[
+        float, typer.Option(help="Initial trailing-edge w/L, in the shape of the flutter mode "
+                            "(large-amplitude: of the first Ritz coordinate).")
+    ] = 0.01,
+    save: SaveOpt = None,
+    as_json: JsonOpt = False,
+    model: Annotated[
+        LcoModelOpt, typer.Option(help="The paper's cubic model, or the large-amplitude model "
+                                  "(exact plate + nonlinear vortex lattice, docs/"
+                                  "large_amplitude_cli.md).")
+    ] = LcoModelOpt.PAPER,
+    aerodynamics: Annotated[
+        LaAerodynamicsOpt | None,
+        typer.Option(help="Lattice of the large-amplitude model (default nonlinear).",
+                     show_default=False),
+    ] = None,
+    structure: Annotated[
+        LaStructureOpt | None,
+        typer.Option(help="Plate of the large-amplitude model (default exact).",
+                     show_default=False),
+    ] = None,
+    interface: Annotated[
+        LaInterfaceOpt | None,
+        typer.Option(help="Large-amplitude model, with --aerodynamics linear: the paper's "
+                     "coupling (Eqs. 5, 23) or half of it instead of the deformed-surface "
+                     "one (default exact).", show_default=False),
+    ] = None,
+    checkpoint: CheckpointOpt = None,
+    plot: PlotOpt = None,
+) -> None:
+    """Limit-cycle oscillation by nonlinear time marching, at one speed or a sweep."""
+    c = load(case, overrides)
+    if sum(v is not None for v in (speed, speed_ratio, speeds)) != 1:
+        raise InputError("--speed: give exactly one of --speed, --speed-ratio and --speeds")
+    if model is LcoModelOpt.LARGE_AMPLITUDE:
+        reject({"--aero": aero, "--rom-modes": rom_modes, "--nonlinearity": nonlinearity,
+                "--speed-ratio": speed_ratio},
+               "only with --model paper (the cubic model); the large-amplitude model takes "
+               "--aerodynamics and --structure")
+        _large_amplitude(c, speed=speed, speeds=speeds, direction=direction.value,
+                         aerodynamics=(aerodynamics or LaAerodynamicsOpt.NONLINEAR).value,
+                         structure=(structure or LaStructureOpt.EXACT).value,
+                         interface=(interface or LaInterfaceOpt.EXACT).value,
+                         duration=duration, initial_amplitude=initial_amplitude, save=save,
+                         checkpoint=checkpoint, plot=plot, as_json=as_json)
+        return
+    reject({"--aerodynamics": aerodynamics, "--structure": structure, "--interface": interface,
+            "--checkpoint": checkpoint, "--plot": plot}, "only with --model large-amplitude")
+    aero = aero or AeroModel.ROM
+    nonlinearity = nonlinearity or NonlinearityOpt.FULL
+    options = dict(aero=aero.value, rom_modes=11 if rom_modes is None else rom_modes,
+                   nonlinearity=nonlinearity.value,
+                   duration=20.0 if duration is None else duration,
+                   initial_amplitude=initial_amplitude)
+    if speeds is not None:
+        values = speed_list(speeds)
+        require_suffix(save, "--save", (".csv",), SWEEP_CSV)
+        lco_sweep = function("flagflutter.cubic.lco", "lco_sweep")
+        keep = _sweep_rows(save, lambda r: r.to_dict(), lambda r: (
+            f"  U = {r.speed_m_s:.3f} m/s ({r.direction}): {r.outcome}, "
+            f"rms w/L = {fmt_cell(r.rms_tip_w_over_l)}"))
+        say(f"lco sweep: case '{c.name}', {len(values)} speeds, {direction.value}")
+        with running():
+            results = lco_sweep(c, values, direction=direction.value, on_result=keep, **options)
+        _emit_sweep(results, as_json, lambda r: r.to_dict(), lambda r: r)
+        return
+    require_suffix(save, "--save", SAVE_SUFFIXES)
+    run_lco = function("flagflutter.cubic.lco", "run_lco")
+    say(f"lco: case '{c.name}', aero {aero.value}, nonlinearity {nonlinearity.value}")
+    with running("time marching", not as_json) as advance:
+        result = run_lco(c, speed=speed, speed_ratio=speed_ratio, progress=_fraction(advance),
+                         **options)
+    save_result(save, result, lambda path: path.write_text(_history_csv(result)))
+    emit(result, as_json, f"lco of case '{c.name}'")
+
+
+def _large_amplitude(c: Case, *, speed: float | None, speeds: str | None, direction: str,
+                     aerodynamics: str, structure: str, interface: str, duration: float | None,
+                     initial_amplitude: float, save: Path | None, checkpoint: Path | None,
+                     plot: Path | None, as_json: bool) -> None:
+    """``flagflutter lco --model large-amplitude`` (docs/large_amplitude_cli.md)."""
+    options: dict[str, Any] = dict(aerodynamics=aerodynamics, structure=structure,
+                                   duration=3.0 if duration is None else duration,
+                                   initial_amplitude=initial_amplitude)
+    values = [speed] if speeds is None else speed_list(speeds)
+    function(LA, "check_options")(values, direction=direction, **options)
+    if interface != "exact":  # to the marcher (the default keeps the checkpoint keys as they were)
+        options["interface"] = interface
+    model = (f"large-amplitude model ({c.model.aerodynamics}, {aerodynamics} lattice, "
+             f"{structure} plate)")
+    if speeds is None:
+        reject({"--checkpoint": checkpoint, "--plot": plot}, "only for a sweep (--speeds)")
+        require_suffix(save, "--save", SAVE_SUFFIXES)
+        run = function(LA, "run_large_amplitude_lco")
+        say(f"lco: case '{c.name}', {model}")
+        with running("time marching", not as_json) as advance:
+            result = run(c, speed, progress=_fraction(advance), **options)
+        save_result(save, result, lambda path: path.write_text(_march_csv(result)))
+        if as_json:
+            print_json(result.to_dict())
+        else:
+            emit(result.summary(), False, f"lco (large-amplitude) of case '{c.name}'")
+        return
+    require_suffix(save, "--save", (".csv",), SWEEP_CSV)
+    require_suffix(plot, "--plot", PLOT_SUFFIXES)
+    sweep_fn = function(LA, "large_amplitude_sweep")
+    keep = _sweep_rows(save, lambda r: r.summary(), lambda r: (
+        f"  U = {r.speed_m_s:.3f} m/s ({r.direction}, {r.start}): {r.outcome}, "
+        f"rms w/L = {fmt_cell(r.rms_tip_w_over_l)}, f = {fmt_cell(r.frequency_hz)} Hz, "
+        f"{r.wall_time_s:.1f} s"))
+    marks: dict[int, int] = {}
+
+    def progress(index: int, total: int, fraction: float) -> None:
+        quarter = int(4 * fraction)
+        if 0 < quarter < 4 and marks.get(index, 0) < quarter:
+            marks[index] = quarter
+            say(f"    speed {index + 1}/{total}: {25 * quarter} %")
+
+    say(f"lco sweep: case '{c.name}', {model}, {len(values)} speeds, {direction}"
+        + (f", checkpoint {checkpoint}" if checkpoint is not None else ""))
+    with running():
+        results = sweep_fn(c, values, direction=direction, on_result=keep,
+                           checkpoint=checkpoint, progress=progress, **options)
+    if plot is not None:
+        fig = function("flagflutter.report.large_amplitude_figure", "save_large_amplitude_figure")
+        fig(plot, {f"{structure} plate + {aerodynamics} lattice": results})
+        say(f"wrote {plot}")
+    _emit_sweep(results, as_json, lambda r: r.to_dict(history=False), lambda r: r.summary())
+
+
+def _fraction(advance: Advance | None) -> Callable[[float], None] | None:
+    """The marchers' ``progress(fraction)`` on a bar of 1000 steps."""
+    return None if advance is None else (lambda f: advance(int(1000 * f), 1000))
+
+
+def _numbers_csv(header: Sequence[str], rows: Iterable[Iterable[float]]) -> str:
+    """CSV text of a time history: a header line, then numbers to 9 significant digits."""
+    lines = [",".join(header)] + [",".join(f"{v:.9g}" for v in row) for row in rows]
+    return "\n".join(lines) + "\n"
+
+
+def _history_csv(result: Any) -> str:
+    """The paper model's time history: time, trailing-edge w/L and the modal coordinates."""
+    h = result.history
+    return _numbers_csv(
+        ["time_s", "tip_w_over_l", *(f"q{i + 1}" for i in range(h.q.shape[1]))],
+        ((t, w, *q) for t, w, q in zip(h.t, h.tip, h.q, strict=True)),
+    )
+
+
+def _march_csv(result: Any) -> str:
+    """The large-amplitude march: time, trailing-edge w/L and x/L, Ritz coordinates and rates."""
+    m = result.march
+    n = m.a.shape[1]
+    return _numbers_csv(
+        ["time_s", "tip_w_over_l", "tip_x_over_l", *(f"a{i + 1}" for i in range(n)),
+         *(f"adot{i + 1}" for i in range(n))],
+        ((t, w, x, *a, *v)
+         for t, w, x, a, v in zip(m.t, m.tip_w_over_l, m.tip_x_over_l, m.a, m.adot, strict=True)),
+    )
+
+
+def _sweep_rows(save: Path | None, row: Callable[[Any], dict],
+                line: Callable[[Any], str]) -> Callable[[Any], None]:
+    """The sweeps' ``on_result``: say ``line(result)``; ``--save`` rewrites the CSV each time."""
+    rows: list[dict] = []
+
+    def keep(result: Any) -> None:
+        rows.append(row(result))
+        stderr().print(line(result))
+        if save is not None:
+            write_rows_csv(save, rows)
+
+    return keep
+
+
+def _emit_sweep(results: list[Any], as_json: bool, data: Callable[[Any], Any],
+                shown: Callable[[Any], Any]) -> None:
+    """A sweep's results: one JSON list of ``data(r)``, or tables of ``shown(r)`` per speed."""
+    if as_json:
+        print_json([data(r) for r in results])
+    else:
+        for r in results:
+            emit(shown(r), False, f"U = {r.speed_m_s:.3f} m/s ({r.direction})")
