@@ -69,22 +69,18 @@ def _root(
     """Flutter and LCO of a cantilevered plate in axial flow (Tang, Yamamoto & Dowell 2003)."""
 
 
-for _group, _name, _command in (
-    (case_app, "show", case.show),
-    (case_app, "check", case.check),
-    (app, "modes", modes.modes),
-    (app, "flutter", flutter.flutter),
-    (app, "lco", lco.lco),
-    (app, "branches", branches.branches),
-    (app, "forced", forced.forced),
-    (app, "sweep", sweep_cmd.sweep),
-    (app, "reproduce", reproduce.reproduce),
-    (aero_app, "steady", aero.steady),
-    (aero_app, "heave", aero.heave),
-    (app, "bench", bench.bench),
-):
-    _group.command(_name)(handles_input_errors(_command))
-del _group, _name, _command
+COMMANDS = {
+    case_app: {"show": case.show, "check": case.check},
+    app: {"modes": modes.modes, "flutter": flutter.flutter, "lco": lco.lco,
+          "branches": branches.branches, "forced": forced.forced, "sweep": sweep_cmd.sweep,
+          "reproduce": reproduce.reproduce, "bench": bench.bench},
+    aero_app: {"steady": aero.steady, "heave": aero.heave},
+}
+"""The commands of each typer app, in the order of their help."""
+for _group, _commands in COMMANDS.items():
+    for _name, _command in _commands.items():
+        _group.command(_name)(handles_input_errors(_command))
+del _group, _commands, _name, _command
 
 _speed_list = lco.speed_list  # the name scripts/large_amplitude_sweep.py imports
 

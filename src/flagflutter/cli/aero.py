@@ -6,37 +6,49 @@ and ``model.aerodynamics``.
 
 from __future__ import annotations
 
+from pathlib import Path
 from typing import Annotated, Any
 
-import typer
+from flagflutter.case import Aerodynamics
+from flagflutter.cli.common import (
+    CaseArg,
+    JsonOpt,
+    SetOpt,
+    emit,
+    function,
+    load,
+    no_default,
+    running,
+)
 
-from flagflutter.case import Aerodynamics, Case
-from flagflutter.cli.common import CaseArg, JsonOpt, SetOpt, emit, function, load, running
-
-ChordOpt = Annotated[
-    float | None,
-    typer.Option(help="Wing chord, m; default: the case's c = L0 + L.", show_default=False),
-]
-SpanOpt = Annotated[
-    float | None,
-    typer.Option(help="Wing span, m; default: the case's plate.width.", show_default=False),
-]
-ChordwiseOpt = Annotated[
-    int | None,
-    typer.Option(help="Chordwise elements; default: lattice.chordwise.", show_default=False),
-]
-SpanwiseOpt = Annotated[
-    int | None,
-    typer.Option(help="Spanwise strips; default: lattice.spanwise.", show_default=False),
-]
+ChordOpt = Annotated[float | None, no_default("Wing chord, m; default: the case's c = L0 + L.")]
+SpanOpt = Annotated[float | None, no_default("Wing span, m; default: the case's plate.width.")]
+ChordwiseOpt = Annotated[int | None, no_default("Chordwise elements; default: lattice.chordwise.")]
+SpanwiseOpt = Annotated[int | None, no_default("Spanwise strips; default: lattice.spanwise.")]
 AerodynamicsOpt = Annotated[
-    Aerodynamics | None,
-    typer.Option(help="3d or 2d (infinite span); default: model.aerodynamics.", show_default=False),
+    Aerodynamics | None, no_default("3d or 2d (infinite span); default: model.aerodynamics.")
 ]
 
 
-def _wing(c: Case, **given: Any) -> dict[str, Any]:
-    """The wing's keyword arguments: each value given, or else the case's."""
+def _rigid(name: str, title: str, case: Path | None, overrides: list[str] | None,
+           as_json: bool, fixed: dict[str, Any], **wing: Any) -> None:
+    """Run ``flagflutter.aero.rigid.<name>`` on a wing and print its result.
+
+    Parameters
+    ----------
+    name, title
+        The function of :mod:`flagflutter.aero.rigid` and the title of the result's table.
+    case, overrides, as_json
+        The command's CASE, ``--set`` and ``--json``.
+    fixed
+        Keyword arguments passed as they are.
+    **wing
+        Keyword arguments that default to the case's (``None``: not given): ``chord`` (c =
+        L0 + L), ``span`` (``plate.width``), ``chordwise``, ``spanwise``, ``wake_rows``,
+        ``wake_relaxation`` (``lattice.*``) and ``aerodynamics`` (``model.aerodynamics``).
+    """
+    c = load(case, overrides)
+    run = function("flagflutter.aero.rigid", name)
     defaults = {
         "chord": c.chord,
         "span": c.plate.width,
@@ -46,7 +58,9 @@ def _wing(c: Case, **given: Any) -> dict[str, Any]:
         "wake_relaxation": c.lattice.wake_relaxation,
         "aerodynamics": c.model.aerodynamics,
     }
-    return {key: defaults[key] if value is None else value for key, value in given.items()}
+    with running():
+        result = run(**fixed, **{k: defaults[k] if v is None else v for k, v in wing.items()})
+    emit(result, as_json, title)
 
 
 def steady(
@@ -60,47 +74,27 @@ def steady(
     as_json: JsonOpt = False,
 ) -> None:
     """Steady lift-curve slope of a rigid flat rectangular wing by the vortex lattice."""
-    c = load(case, overrides)
-    steady_lift_slope = function("flagflutter.aero.rigid", "steady_lift_slope")
-    with running():
-        result = steady_lift_slope(**_wing(c, chord=chord, span=span, chordwise=chordwise,
-                                           spanwise=spanwise, aerodynamics=aerodynamics))
-    emit(result, as_json, "steady lift slope")
+    _rigid("steady_lift_slope", "steady lift slope", case, overrides, as_json, {}, chord=chord,
+           span=span, chordwise=chordwise, spanwise=spanwise, aerodynamics=aerodynamics)
 
 
 def heave(
-    reduced_frequency: Annotated[
-        float,
-        typer.Option(help="Reduced frequency k = omega c / (2 U).", show_default=False),
-    ],
+    reduced_frequency: Annotated[float, no_default("Reduced frequency k = omega c / (2 U).")],
     case: CaseArg = None,
     overrides: SetOpt = None,
     chord: ChordOpt = None,
     span: SpanOpt = None,
     chordwise: ChordwiseOpt = None,
     spanwise: SpanwiseOpt = None,
-    wake_rows: Annotated[
-        int | None,
-        typer.Option(help="Wake rows; default: lattice.wake_rows.", show_default=False),
-    ] = None,
-    wake_relaxation: Annotated[
-        float | None,
-        typer.Option(
-            help="Relaxation of the last wake row; default: lattice.wake_relaxation (0.992).",
-            show_default=False,
-        ),
-    ] = None,
+    wake_rows: Annotated[int | None, no_default("Wake rows; default: lattice.wake_rows.")] = None,
+    wake_relaxation: Annotated[float | None, no_default(
+        "Relaxation of the last wake row; default: lattice.wake_relaxation (0.992)."
+    )] = None,
     aerodynamics: AerodynamicsOpt = None,
     as_json: JsonOpt = False,
 ) -> None:
     """Lift of a rigid flat wing in harmonic heave, compared with Theodorsen's function."""
-    c = load(case, overrides)
-    heave_response = function("flagflutter.aero.rigid", "heave_response")
-    with running():
-        result = heave_response(
-            reduced_frequency=reduced_frequency,
-            **_wing(c, chord=chord, span=span, chordwise=chordwise, spanwise=spanwise,
-                    wake_rows=wake_rows, wake_relaxation=wake_relaxation,
-                    aerodynamics=aerodynamics),
-        )
-    emit(result, as_json, "harmonic heave")
+    _rigid("heave_response", "harmonic heave", case, overrides, as_json,
+           {"reduced_frequency": reduced_frequency}, chord=chord, span=span, chordwise=chordwise,
+           spanwise=spanwise, wake_rows=wake_rows, wake_relaxation=wake_relaxation,
+           aerodynamics=aerodynamics)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import importlib
+from pathlib import Path
 from typing import Annotated
 
 import typer
@@ -18,7 +19,7 @@ from flagflutter.cli.common import (
     emit,
     function,
     load,
-    path_option,
+    no_default,
     require_at_least,
     require_suffix,
     running,
@@ -32,8 +33,10 @@ BranchNonlinearity = choices(
     "Structural nonlinearities of a branch (a linear system has none).",
     "full", "stiffness", "inertia",
 )
-SaveOpt = path_option("Write the branch to .nc (NetCDF) or .csv.")
-PlotOpt = path_option("Draw amplitude and frequency against speed (.png, .svg or .pdf).")
+SaveOpt = Annotated[Path | None, no_default("Write the branch to .nc (NetCDF) or .csv.")]
+PlotOpt = Annotated[
+    Path | None, no_default("Draw amplitude and frequency against speed (.png, .svg or .pdf).")
+]
 
 
 def branches(
@@ -49,12 +52,10 @@ def branches(
         BranchNonlinearity, typer.Option(help="Structural nonlinearities kept.")
     ] = BranchNonlinearity.FULL,
     speed_min: Annotated[
-        float | None, typer.Option(help="Stop below this speed, m/s [default: 0.5 U_f].",
-                                   show_default=False)
+        float | None, no_default("Stop below this speed, m/s [default: 0.5 U_f].")
     ] = None,
     speed_max: Annotated[
-        float | None, typer.Option(help="Stop above this speed, m/s [default: 1.5 U_f].",
-                                   show_default=False)
+        float | None, no_default("Stop above this speed, m/s [default: 1.5 U_f].")
     ] = None,
     amplitude_max: Annotated[
         float, typer.Option(help="Stop above this r.m.s. trailing-edge w/L.")

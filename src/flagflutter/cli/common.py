@@ -1,7 +1,7 @@
 """Plumbing shared by the commands of the ``flagflutter`` command line, written once.
 
 Every command is a plain function whose parameters are annotated with the option types here
-(:data:`CaseArg`, :data:`SetOpt`, :data:`JsonOpt`, :func:`save_option`, ...); the package's
+(:data:`CaseArg`, :data:`SetOpt`, :data:`JsonOpt`, :func:`no_default`, ...); the package's
 ``__init__`` registers each one on the typer app wrapped in :func:`handles_input_errors`. A command
 loads its case with :func:`load`, imports its analysis with :func:`function` (by module path
 string, at call time, so the command line imports without the analysis modules), runs it inside
@@ -107,20 +107,22 @@ JsonOpt = Annotated[
 ]
 
 
-def path_option(help: str) -> Any:
-    """A ``Path | None`` option without a shown default (``--save``, ``--plot``, ...).
+def no_default(help: str, *names: str, **extra: Any) -> Any:
+    """``typer.Option`` whose help shows no default (it is ``None``, or the option is required).
 
     Parameters
     ----------
     help
         The option's help text.
+    *names, **extra
+        More arguments of ``typer.Option`` (e.g. ``"--out", "-o"``).
 
     Returns
     -------
     Any
-        The annotation ``Annotated[Path | None, typer.Option(...)]``.
+        The option, for ``Annotated[float | None, no_default("...")] = None``.
     """
-    return Annotated[Path | None, typer.Option(help=help, show_default=False)]
+    return typer.Option(*names, help=help, show_default=False, **extra)
 
 
 def require_suffix(

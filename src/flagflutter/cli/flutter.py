@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from pathlib import Path
 from typing import Annotated
 
 import typer
@@ -16,7 +17,7 @@ from flagflutter.cli.common import (
     emit,
     function,
     load,
-    path_option,
+    no_default,
     require_at_least,
     require_suffix,
     running,
@@ -25,10 +26,10 @@ from flagflutter.cli.common import (
 )
 from flagflutter.errors import InputError
 
-SaveOpt = path_option(
+SaveOpt = Annotated[Path | None, no_default(
     "Write the damping and frequency of every branch against speed (paper Fig. 4) and the "
     "flutter mode to .nc (NetCDF, needs xarray), or the branches to .csv."
-)
+)]
 
 
 def flutter(

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from pathlib import Path
 from typing import Annotated
 
 import typer
@@ -16,7 +17,7 @@ from flagflutter.cli.common import (
     emit,
     function,
     load,
-    path_option,
+    no_default,
     require_suffix,
     running,
     save_result,
@@ -24,17 +25,15 @@ from flagflutter.cli.common import (
 )
 
 SweepDirection = choices("SweepDirection", "Order of a frequency sweep (``forced``).", "up", "down")
-SaveOpt = path_option(
+SaveOpt = Annotated[Path | None, no_default(
     "Write the swept curve and the last-second histories (.nc, needs xarray) or the swept curve "
     "(.csv)."
-)
+)]
 
 
 def forced(
     amplitude: Annotated[
-        float,
-        typer.Option(help="Trailing-edge line force F as F L^2 / D (F in N per metre of span).",
-                     show_default=False),
+        float, no_default("Trailing-edge line force F as F L^2 / D (F in N per metre of span).")
     ],
     case: CaseArg = None,
     overrides: SetOpt = None,

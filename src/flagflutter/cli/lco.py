@@ -29,7 +29,7 @@ from flagflutter.cli.common import (
     emit,
     function,
     load,
-    path_option,
+    no_default,
     print_json,
     reject,
     require_suffix,
@@ -57,15 +57,17 @@ LaInterfaceOpt = choices(
     "exact", "paper", "paper-loads", "paper-downwash",
 )
 
-SaveOpt = path_option(
+SaveOpt = Annotated[Path | None, no_default(
     "Single run: the time history (.nc or .csv). Sweep: one row per speed (.csv, rewritten "
     "after each speed)."
-)
-CheckpointOpt = path_option(
+)]
+CheckpointOpt = Annotated[Path | None, no_default(
     "Large-amplitude sweep: folder of per-speed results; a rerun with the same arguments "
     "resumes after the last finished speed."
-)
-PlotOpt = path_option("Large-amplitude sweep: the amplitude/frequency figure (.png/.svg).")
+)]
+PlotOpt = Annotated[
+    Path | None, no_default("Large-amplitude sweep: the amplitude/frequency figure (.png/.svg).")
+]
 SWEEP_CSV = "a sweep is saved as .csv"
 
 
@@ -110,40 +112,28 @@ def speed_list(text: str) -> list[float]:
 def lco(
     case: CaseArg = None,
     overrides: SetOpt = None,
-    speed: Annotated[
-        float | None, typer.Option(help="Flow speed U, m/s.", show_default=False)
-    ] = None,
+    speed: Annotated[float | None, no_default("Flow speed U, m/s.")] = None,
     speed_ratio: Annotated[
-        float | None,
-        typer.Option(help="U / U_f of the same model (e.g. 1.017 = 30 / 29.5).",
-                     show_default=False),
+        float | None, no_default("U / U_f of the same model (e.g. 1.017 = 30 / 29.5).")
     ] = None,
     speeds: Annotated[
-        str | None,
-        typer.Option(help="A sweep: START:STOP:STEP or a comma list, m/s.", show_default=False),
+        str | None, no_default("A sweep: START:STOP:STEP or a comma list, m/s.")
     ] = None,
     direction: Annotated[
         DirectionOpt, typer.Option(help="Sweep order; each run starts from the last state.")
     ] = DirectionOpt.UP,
-    aero: Annotated[
-        AeroModel | None,
-        typer.Option(help="Reduced-order model (the paper's choice) or full lattice "
-                     "(paper model; default rom).", show_default=False),
-    ] = None,
-    rom_modes: Annotated[
-        int | None, typer.Option(help="Aerodynamic eigenmodes of the ROM (Ra) (paper model; "
-                                 "default 11).", show_default=False)
-    ] = None,
-    nonlinearity: Annotated[
-        NonlinearityOpt | None,
-        typer.Option(help="Structural nonlinearities kept (paper model; default full).",
-                     show_default=False),
-    ] = None,
-    duration: Annotated[
-        float | None,
-        typer.Option(help="Simulated time per speed, s (default 20 for the paper model, 3 for "
-                     "large-amplitude).", show_default=False),
-    ] = None,
+    aero: Annotated[AeroModel | None, no_default(
+        "Reduced-order model (the paper's choice) or full lattice (paper model; default rom)."
+    )] = None,
+    rom_modes: Annotated[int | None, no_default(
+        "Aerodynamic eigenmodes of the ROM (Ra) (paper model; default 11)."
+    )] = None,
+    nonlinearity: Annotated[NonlinearityOpt | None, no_default(
+        "Structural nonlinearities kept (paper model; default full)."
+    )] = None,
+    duration: Annotated[float | None, no_default(
+        "Simulated time per speed, s (default 20 for the paper model, 3 for large-amplitude)."
+    )] = None,
     initial_amplitude: Annotated[
         float, typer.Option(help="Initial trailing-edge w/L, in the shape of the flutter mode "
                             "(large-amplitude: of the first Ritz coordinate).")
@@ -155,22 +145,16 @@ def lco(
                                   "(exact plate + nonlinear vortex lattice, docs/"
                                   "large_amplitude_cli.md).")
     ] = LcoModelOpt.PAPER,
-    aerodynamics: Annotated[
-        LaAerodynamicsOpt | None,
-        typer.Option(help="Lattice of the large-amplitude model (default nonlinear).",
-                     show_default=False),
-    ] = None,
-    structure: Annotated[
-        LaStructureOpt | None,
-        typer.Option(help="Plate of the large-amplitude model (default exact).",
-                     show_default=False),
-    ] = None,
-    interface: Annotated[
-        LaInterfaceOpt | None,
-        typer.Option(help="Large-amplitude model, with --aerodynamics linear: the paper's "
-                     "coupling (Eqs. 5, 23) or half of it instead of the deformed-surface "
-                     "one (default exact).", show_default=False),
-    ] = None,
+    aerodynamics: Annotated[LaAerodynamicsOpt | None, no_default(
+        "Lattice of the large-amplitude model (default nonlinear)."
+    )] = None,
+    structure: Annotated[LaStructureOpt | None, no_default(
+        "Plate of the large-amplitude model (default exact)."
+    )] = None,
+    interface: Annotated[LaInterfaceOpt | None, no_default(
+        "Large-amplitude model, with --aerodynamics linear: the paper's coupling (Eqs. 5, 23) "
+        "or half of it instead of the deformed-surface one (default exact)."
+    )] = None,
     checkpoint: CheckpointOpt = None,
     plot: PlotOpt = None,
 ) -> None:

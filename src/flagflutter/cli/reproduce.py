@@ -14,6 +14,7 @@ from flagflutter.cli.common import (
     SetOpt,
     function,
     load,
+    no_default,
     print_json,
     progress_bar,
     require_at_least,
@@ -32,9 +33,7 @@ def reproduce(
     quick: Annotated[
         bool, typer.Option("--quick", help="Coarser settings: about a minute on two cores.")
     ] = False,
-    jobs: Annotated[
-        int | None, typer.Option(help="Worker processes (default: up to 2).", show_default=False)
-    ] = None,
+    jobs: Annotated[int | None, no_default("Worker processes (default: up to 2).")] = None,
     as_json: JsonOpt = False,
 ) -> None:
     """Run every analysis of the paper and write a report folder (open OUT/index.html)."""

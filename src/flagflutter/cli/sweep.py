@@ -11,6 +11,7 @@ from rich.progress import TextColumn
 from flagflutter.cli.common import (
     JsonOpt,
     function,
+    no_default,
     print_json,
     progress_bar,
     say,
@@ -26,29 +27,25 @@ def sweep(
         typer.Argument(metavar="STUDY", help="TOML study file (docs/studies.md).",
                        show_default=False),
     ] = None,
-    out: Annotated[
-        Path | None,
-        typer.Option("--out", "-o", help="Study folder: points/, results.nc, results.csv; "
-                     "finished points found there are not run again.", show_default=False),
-    ] = None,
-    workers: Annotated[
-        int | None,
-        typer.Option(help="Worker processes (default: the number of cores); the size of the "
-                     "cluster with --scheduler local.", show_default=False),
-    ] = None,
-    scheduler: Annotated[
-        str | None,
-        typer.Option(help="Run on Dask: 'local' (a LocalCluster on this machine) or a "
-                     "scheduler address tcp://host:port.", show_default=False),
-    ] = None,
+    out: Annotated[Path | None, no_default(
+        "Study folder: points/, results.nc, results.csv; finished points found there are not "
+        "run again.", "--out", "-o",
+    )] = None,
+    workers: Annotated[int | None, no_default(
+        "Worker processes (default: the number of cores); the size of the cluster with "
+        "--scheduler local."
+    )] = None,
+    scheduler: Annotated[str | None, no_default(
+        "Run on Dask: 'local' (a LocalCluster on this machine) or a scheduler address "
+        "tcp://host:port."
+    )] = None,
     retry_failed: Annotated[
         bool, typer.Option("--retry-failed", help="Run again the points that failed.")
     ] = False,
-    plot: Annotated[
-        Path | None,
-        typer.Option("--plot", metavar="DIR", help="Draw the pictures of the finished study "
-                     "in DIR (DIR/plots/*.png) and exit.", show_default=False),
-    ] = None,
+    plot: Annotated[Path | None, no_default(
+        "Draw the pictures of the finished study in DIR (DIR/plots/*.png) and exit.", "--plot",
+        metavar="DIR",
+    )] = None,
     as_json: JsonOpt = False,
 ) -> None:
     """Run a parameter study over a grid of cases, resumable, on processes or Dask."""
