@@ -39,11 +39,11 @@ import sys
 import time
 from pathlib import Path
 
-from flagflutter import __version__
 from flagflutter.atomic import atomic_write
 from flagflutter.case import Case, apply_overrides, case_to_toml
-from flagflutter.cli import _speed_list
+from flagflutter.cli.lco import speed_list
 from flagflutter.large_amplitude.sweep import large_amplitude_sweep
+from flagflutter.version import __version__
 
 VARIANTS = {
     "exact-nonlinear": ("exact plate + nonlinear lattice", dict(structure="exact",
@@ -94,7 +94,7 @@ def main() -> None:
                     help="skip the linear flutter speed of the same case (for the figure)")
     args = ap.parse_args()
     case = apply_overrides(Case(), args.set) if args.set else Case()
-    speeds = _speed_list(args.speeds)
+    speeds = speed_list(args.speeds)
     names = [v.strip() for v in args.variants.split(",") if v.strip()]
     unknown = [v for v in names if v not in VARIANTS]
     if unknown:

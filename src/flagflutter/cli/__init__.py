@@ -25,12 +25,12 @@ from typing import Annotated
 
 import typer
 
-from flagflutter import __version__
 from flagflutter.cli import aero, bench, branches, case, flutter, forced, lco, modes, reproduce
 from flagflutter.cli import sweep as sweep_cmd
 from flagflutter.cli.common import EXIT_INPUT_ERROR, AeroModel, handles_input_errors, one_line
 from flagflutter.errors import InputError
 from flagflutter.jsonable import dumps_json, to_jsonable
+from flagflutter.version import __version__
 
 __all__ = ["AeroModel", "app", "dumps_json", "main", "to_jsonable"]
 
@@ -82,7 +82,6 @@ for _group, _commands in COMMANDS.items():
         _group.command(_name)(handles_input_errors(_command))
 del _group, _commands, _name, _command
 
-_speed_list = lco.speed_list  # the name scripts/large_amplitude_sweep.py imports
 
 
 def main() -> None:

@@ -2,7 +2,8 @@
 
 Two models share the command: the paper's cubic model (``--model paper``, the default;
 :mod:`flagflutter.cubic.lco`) and the large-amplitude model (``--model large-amplitude``: exact
-plate + nonlinear vortex lattice, :mod:`flagflutter.large_amplitude.lco`,
+plate + nonlinear vortex lattice, :mod:`flagflutter.large_amplitude.limit_cycle` and
+:mod:`flagflutter.large_amplitude.sweep`,
 docs/large_amplitude_cli.md). Each model refuses the other's options.
 """
 
@@ -42,7 +43,8 @@ from flagflutter.cli.common import (
 from flagflutter.cli.tables import fmt_cell
 from flagflutter.errors import InputError
 
-LA = "flagflutter.large_amplitude.lco"
+LA_RUN = "flagflutter.large_amplitude.limit_cycle"
+LA_SWEEP = "flagflutter.large_amplitude.sweep"
 """Module of the large-amplitude model's functions."""
 
 DirectionOpt = choices("DirectionOpt", "Order of a speed sweep.", "up", "down", "both")
@@ -213,7 +215,7 @@ def _large_amplitude(c: Case, *, speed: float | None, speeds: str | None, direct
                                    duration=3.0 if duration is None else duration,
                                    initial_amplitude=initial_amplitude)
     values = [speed] if speeds is None else speed_list(speeds)
-    function(LA, "check_options")(values, direction=direction, **options)
+    function(LA_SWEEP, "check_options")(values, direction=direction, **options)
     if interface != "exact":  # to the marcher (the default keeps the checkpoint keys as they were)
         options["interface"] = interface
     model = (f"large-amplitude model ({c.model.aerodynamics}, {aerodynamics} lattice, "
@@ -221,7 +223,7 @@ def _large_amplitude(c: Case, *, speed: float | None, speeds: str | None, direct
     if speeds is None:
         reject({"--checkpoint": checkpoint, "--plot": plot}, "only for a sweep (--speeds)")
         require_suffix(save, "--save", SAVE_SUFFIXES)
-        run = function(LA, "run_large_amplitude_lco")
+        run = function(LA_RUN, "run_large_amplitude_lco")
         say(f"lco: case '{c.name}', {model}")
         with running("time marching", not as_json) as advance:
             result = run(c, speed, progress=_fraction(advance), **options)
@@ -233,7 +235,7 @@ def _large_amplitude(c: Case, *, speed: float | None, speeds: str | None, direct
         return
     require_suffix(save, "--save", (".csv",), SWEEP_CSV)
     require_suffix(plot, "--plot", PLOT_SUFFIXES)
-    sweep_fn = function(LA, "large_amplitude_sweep")
+    sweep_fn = function(LA_SWEEP, "large_amplitude_sweep")
     keep = _sweep_rows(save, lambda r: r.summary(), lambda r: (
         f"  U = {r.speed_m_s:.3f} m/s ({r.direction}, {r.start}): {r.outcome}, "
         f"rms w/L = {fmt_cell(r.rms_tip_w_over_l)}, f = {fmt_cell(r.frequency_hz)} Hz, "
