@@ -3,8 +3,8 @@
 Run:  python examples/flutter_convergence_spanwise.py
 """
 
-from flagflutter.linear.flutter import run_flutter
 from flagflutter.case import Case, case_with
+from flagflutter.linear.flutter import run_flutter
 
 for strips in (3, 5, 7, 10):
     case = case_with(Case(), **{"lattice.spanwise": strips})

@@ -10,9 +10,9 @@ Run:  python examples/large_amplitude_3d.py
 
 import numpy as np
 
-from flagflutter.linear.flutter import run_flutter
-from flagflutter.large_amplitude.march import march_large_amplitude
 from flagflutter.case import Case, case_with
+from flagflutter.large_amplitude.march import march_large_amplitude
+from flagflutter.linear.flutter import run_flutter
 
 case = case_with(Case(), **{"lattice.chordwise": 20, "lattice.spanwise": 3,
                             "lattice.wake_rows": 20})

@@ -9,12 +9,12 @@ Run:  python examples/lco_branches.py
 
 from __future__ import annotations
 
-from flagflutter.cubic.branches import limit_cycle_at_speed, run_branches
-from flagflutter.linear.flutter import run_flutter
-from flagflutter.cubic.lco import run_lco
 from flagflutter.case import Case
-from flagflutter.report.branch_figure import branch_dict, save_branch_figure
+from flagflutter.cubic.branches import limit_cycle_at_speed, run_branches
+from flagflutter.cubic.lco import run_lco
+from flagflutter.linear.flutter import run_flutter
 from flagflutter.linear.system import build_model
+from flagflutter.report.branch_figure import branch_dict, save_branch_figure
 
 
 def main() -> None:

@@ -7,17 +7,10 @@ import math
 import numpy as np
 import pytest
 
-from flagflutter.case import Case
 from flagflutter.cubic.forced import linear_tip_response, run_forced, sweep_frequencies
 from flagflutter.errors import InputError
-from flagflutter.linear.system import build_model
 
 DT = 1.0 / 2048.0
-
-
-@pytest.fixture(scope="module")
-def model():
-    return build_model(Case())
 
 
 def test_tustin_warping_size(model):

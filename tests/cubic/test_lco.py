@@ -8,20 +8,8 @@ import pytest
 from flagflutter.case import Case
 from flagflutter.cubic.lco import lco_sweep, run_lco
 from flagflutter.errors import InputError
-from flagflutter.linear.flutter import run_flutter
-from flagflutter.linear.system import build_model
 
 RATIO = 1.05  # fast transient (growth ~2/s) so that 6 s of marching reach the limit cycle
-
-
-@pytest.fixture(scope="module")
-def model():
-    return build_model(Case())
-
-
-@pytest.fixture(scope="module")
-def rom_flutter(model):
-    return run_flutter(Case(), aero="rom", model=model, speed_range=(15.0, 45.0), points=16)
 
 
 @pytest.fixture(scope="module")

@@ -11,19 +11,8 @@ from flagflutter import post
 from flagflutter.case import Case, case_with
 from flagflutter.cubic.march import march
 from flagflutter.linear.eigen import newton_root
-from flagflutter.linear.flutter import run_flutter
 from flagflutter.linear.system import build_model
 from flagflutter.structure.cubic_terms import Nonlinearity, NonlinearTerms
-
-
-@pytest.fixture(scope="module")
-def model():
-    return build_model(Case())
-
-
-@pytest.fixture(scope="module")
-def rom_flutter(model):
-    return run_flutter(Case(), aero="rom", model=model, speed_range=(15.0, 45.0), points=16)
 
 
 def test_linear_march_is_the_transition_recursion(model):
