@@ -159,7 +159,11 @@ def test_reproduce_tiny_end_to_end(tmp_path: Path) -> None:
     assert all(t.cached for t in second.timings if t.stage in stage_ids)
     computed = sum(t.seconds for t in first.timings if t.stage in stage_ids)
     assert computed > 0
-    assert t_second < t_first
+    # The cache saves the stages' work: reading them back costs less than a tenth of computing
+    # them. (Their wall time, not the run's: figures and page are redrawn in both runs, and on a
+    # loaded machine their time varies more than the stages' whole cost on this tiny case.)
+    reread = sum(t.seconds for t in second.timings if t.stage in stage_ids)
+    assert reread < 0.1 * computed, (reread, computed, t_first, t_second)
     check_report(out, second.summary)
 
 
