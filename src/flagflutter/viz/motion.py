@@ -88,8 +88,7 @@ def window(t: Array, frequency_hz: float | None, periods: float, frames: int,
     span = periods / frequency_hz if frequency_hz and frequency_hz > 0 else default_s
     start = max(float(t[-1]) - span, float(t[0]))
     i0 = int(np.searchsorted(t, start))
-    idx = np.round(np.linspace(i0, t.size - 1, frames)).astype(np.intp)
-    return idx
+    return np.unique(np.round(np.linspace(i0, t.size - 1, frames)).astype(np.intp))
 
 
 def _wake_from_path(t_frames: Array, t: Array, tip_x: Array, tip_z: Array, speed: float,
@@ -153,7 +152,7 @@ def history_motion(t: Array, q: Array, speed: float, frequency_hz: float | None,
     tip = q @ mode_shapes(q.shape[1], np.array([1.0]), 0)[:, 0]
     wx, wz = _wake_from_path(t[idx], t, np.ones_like(t), tip, speed, case.plate.length,
                              wake_length)
-    return Motion(t[idx], np.tile(s, (frames, 1)), q[idx] @ shapes, wx, wz,
+    return Motion(t[idx], np.tile(s, (idx.size, 1)), q[idx] @ shapes, wx, wz,
                   case.support.length / case.plate.length, case.plate.width / case.plate.length,
                   title)
 
