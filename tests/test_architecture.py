@@ -23,7 +23,7 @@ LAYERS: dict[str, int] = {
     "structure": 2, "aero": 2, "post": 2,
     "linear": 3,
     "cubic": 4, "large_amplitude": 4,
-    "study": 5, "bench": 5,
+    "study": 5, "bench": 5, "viz": 5,
     "report": 6,
     "cli": 7, "__init__": 7, "__main__": 7,
 }

@@ -30,6 +30,15 @@ SaveOpt = Annotated[Path | None, no_default(
     "Write the damping and frequency of every branch against speed (paper Fig. 4) and the "
     "flutter mode to .nc (NetCDF, needs xarray), or the branches to .csv."
 )]
+AnimateOpt = Annotated[Path | None, no_default(
+    "Animate the flutter mode (lco: the last two periods of the run) with its wake in 3D: "
+    ".gif, or .mp4 where ffmpeg is installed (docs/animation.md)."
+)]
+ParaviewOpt = Annotated[Path | None, no_default(
+    "Write the lattice and its wake over time for ParaView: F.pvd and one .vtu a step in F/ "
+    "(docs/animation.md)."
+)]
+VIZ = "flagflutter.viz.outputs"
 
 
 def flutter(
@@ -45,6 +54,8 @@ def flutter(
     speed_max: Annotated[float, typer.Option(help="Highest flow speed searched, m/s.")] = 80.0,
     save: SaveOpt = None,
     as_json: JsonOpt = False,
+    animate: AnimateOpt = None,
+    paraview: ParaviewOpt = None,
 ) -> None:
     """Linear flutter: the lowest flow speed at which an aeroelastic mode becomes unstable."""
     c = load(case, overrides)
@@ -60,6 +71,7 @@ def flutter(
     say(f"flutter: case '{c.name}', aero {aero.value}{rom}, "
         f"U in [{speed_min:g}, {speed_max:g}] m/s")
     require_suffix(save, "--save", SAVE_SUFFIXES)
+    function(VIZ, "check_outputs")(animate, paraview)
     with running("tracking eigenvalues", not as_json) as advance:
         result = run_flutter(
             c,
@@ -70,3 +82,5 @@ def flutter(
         )
     save_result(save, result, lambda path: path.write_text(result.branches_csv()))
     emit(result, as_json, f"flutter of case '{c.name}'")
+    for line in function(VIZ, "write_outputs")(result, c, animate, paraview, "flutter"):
+        say(line)

@@ -40,6 +40,7 @@ from flagflutter.cli.common import (
     stderr,
     write_rows_csv,
 )
+from flagflutter.cli.flutter import VIZ, AnimateOpt, ParaviewOpt
 from flagflutter.cli.tables import fmt_cell
 from flagflutter.errors import InputError
 
@@ -159,12 +160,21 @@ def lco(
     )] = None,
     checkpoint: CheckpointOpt = None,
     plot: PlotOpt = None,
+    animate: AnimateOpt = None,
+    paraview: ParaviewOpt = None,
 ) -> None:
     """Limit-cycle oscillation by nonlinear time marching, at one speed or a sweep."""
     c = load(case, overrides)
     if sum(v is not None for v in (speed, speed_ratio, speeds)) != 1:
         raise InputError("--speed: give exactly one of --speed, --speed-ratio and --speeds")
+    if speeds is not None:
+        reject({"--animate": animate, "--paraview": paraview},
+               "only for a single speed (--speed or --speed-ratio)")
+    function(VIZ, "check_outputs")(animate, paraview)
     if model is LcoModelOpt.LARGE_AMPLITUDE:
+        if paraview is not None and c.model.aerodynamics == "2d":
+            raise InputError("--paraview: the large-amplitude lattice is written for "
+                             "model.aerodynamics = '3d' (got '2d')")
         reject({"--aero": aero, "--rom-modes": rom_modes, "--nonlinearity": nonlinearity,
                 "--speed-ratio": speed_ratio},
                "only with --model paper (the cubic model); the large-amplitude model takes "
@@ -174,7 +184,8 @@ def lco(
                          structure=(structure or LaStructureOpt.EXACT).value,
                          interface=(interface or LaInterfaceOpt.EXACT).value,
                          duration=duration, initial_amplitude=initial_amplitude, save=save,
-                         checkpoint=checkpoint, plot=plot, as_json=as_json)
+                         checkpoint=checkpoint, plot=plot, as_json=as_json,
+                         viz=(animate, paraview))
         return
     reject({"--aerodynamics": aerodynamics, "--structure": structure, "--interface": interface,
             "--checkpoint": checkpoint, "--plot": plot}, "only with --model large-amplitude")
@@ -204,12 +215,15 @@ def lco(
                          **options)
     save_result(save, result, lambda path: path.write_text(_history_csv(result)))
     emit(result, as_json, f"lco of case '{c.name}'")
+    for line in function(VIZ, "write_outputs")(result, c, animate, paraview, "lco"):
+        say(line)
 
 
 def _large_amplitude(c: Case, *, speed: float | None, speeds: str | None, direction: str,
                      aerodynamics: str, structure: str, interface: str, duration: float | None,
                      initial_amplitude: float, save: Path | None, checkpoint: Path | None,
-                     plot: Path | None, as_json: bool) -> None:
+                     plot: Path | None, as_json: bool,
+                     viz: tuple[Path | None, Path | None] = (None, None)) -> None:
     """``flagflutter lco --model large-amplitude`` (docs/large_amplitude_cli.md)."""
     options: dict[str, Any] = dict(aerodynamics=aerodynamics, structure=structure,
                                    duration=3.0 if duration is None else duration,
@@ -232,6 +246,8 @@ def _large_amplitude(c: Case, *, speed: float | None, speeds: str | None, direct
             print_json(result.to_dict())
         else:
             emit(result.summary(), False, f"lco (large-amplitude) of case '{c.name}'")
+        for line in function(VIZ, "write_outputs")(result, c, *viz, "lco"):
+            say(line)
         return
     require_suffix(save, "--save", (".csv",), SWEEP_CSV)
     require_suffix(plot, "--plot", PLOT_SUFFIXES)
