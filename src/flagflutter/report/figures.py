@@ -13,6 +13,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
+from flagflutter.report.animation_figures import fig_flutter_animation, fig_lco_animation
 from flagflutter.report.cubic_figures import (
     fig_amplitude_speed,
     fig_branches,
@@ -47,11 +48,13 @@ FIGURES: list[tuple[str, Callable[..., str]]] = [
     ("fig04", fig_damping),
     ("fig05", fig_nx),
     ("flutter_mode", fig_flutter_mode),
+    ("flutter_mode_gif", fig_flutter_animation),
     ("convergence", fig_convergence),
     ("aero2d", fig_2d3d),
     ("fig15a", fig_lco_history),
     ("fig15b", fig_lco_fft),
     ("fig16", fig_chord_rms),
+    ("lco_gif", fig_lco_animation),
     ("fig17", fig_nx_lco),
     ("fig18", fig_stiffness_history),
     ("fig19", fig_amplitude_speed),
