@@ -3,7 +3,7 @@
 Drawn by :mod:`flagflutter.viz.animation` from the run's datasets (``flutter_full``: the mode
 shape and U_f, f_f; ``lco_rom_stiffness_u``: the march's modal history), with the run's case
 (``case.toml`` beside the figures folder; the built-in case if absent) for L0, L and b. Kept
-cheap: 36 frames of 4.5 x 3.6 inches at 60 dpi.
+cheap: 24 frames of 4.5 x 3.6 inches at 55 dpi (about 2-3 s each on an idle core).
 """
 
 from __future__ import annotations
@@ -19,8 +19,8 @@ from flagflutter.viz.motion import flutter_motion, history_motion
 
 __all__ = ["fig_flutter_animation", "fig_lco_animation"]
 
-STYLE = dict(size=(4.5, 3.6), dpi=60, fps=12)
-FRAMES = 36
+STYLE = dict(size=(4.5, 3.6), dpi=55, fps=10)
+FRAMES = 24
 
 
 def _case(out: Path) -> Case:
