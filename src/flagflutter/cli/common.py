@@ -15,6 +15,7 @@ import contextlib
 import enum
 import functools
 import importlib
+import os
 import sys
 from collections.abc import Callable, Iterator, Mapping
 from pathlib import Path
@@ -154,6 +155,83 @@ def require_suffix(
     raise InputError(f"{option}: {rule} (got '{path}')")
 
 
+def check_output(
+    path: Path | None,
+    option: str,
+    suffixes: tuple[str, ...] | None = None,
+    *,
+    folder: bool = False,
+    rule: str | None = None,
+) -> None:
+    """Refuse an output path that cannot be written, before any computation starts.
+
+    Call it for every option naming a file or folder a command writes (``--save``, ``--plot``,
+    ``--out``, ``--checkpoint``, ``--animate``, ...) before the analysis runs, so that a bad
+    path costs nothing. It creates nothing; the writer creates the missing folders later.
+
+    Parameters
+    ----------
+    path
+        The option's value (``None``: not given, nothing to check).
+    option
+        The option's name, e.g. ``"--save"``; the message starts with it.
+    suffixes
+        The file suffixes allowed (compared in lower case); ``None``: any (e.g. a folder).
+    folder
+        ``path`` is a folder the command writes into (``--out DIR``), not a file.
+    rule
+        What the message says is allowed when the suffix is wrong (see :func:`require_suffix`).
+
+    Raises
+    ------
+    InputError
+        For a wrong suffix, a folder where a file goes (or a file where a folder goes), a
+        parent that is a file, or no permission to write the file or create it in the nearest
+        existing folder: ``"--save: cannot write out/file/out.csv: out/file is not a folder"``.
+    """
+    if path is None:
+        return
+    if suffixes is not None:
+        require_suffix(path, option, suffixes, rule)
+    head = f"{option}: cannot write {'in ' if folder else ''}{path}"
+    if path.is_dir() and not folder:
+        raise InputError(f"{head}: it is a folder (give a file name)")
+    if path.exists() and folder and not path.is_dir():
+        raise InputError(f"{head}: it is a file, not a folder")
+    if path.exists() and not os.access(path, os.W_OK | (os.X_OK if folder else 0)):
+        raise InputError(f"{head}: no permission to write it")
+    parent = path.parent
+    while not parent.exists() and parent != parent.parent:
+        parent = parent.parent
+    if parent.exists() and not parent.is_dir():
+        raise InputError(f"{head}: {parent} is not a folder")
+    if not path.exists() and not os.access(parent, os.W_OK | os.X_OK):
+        raise InputError(f"{head}: no permission to write in {parent}")
+
+
+@contextlib.contextmanager
+def writing(option: str, path: Path) -> Iterator[None]:
+    """Turn an I/O error while writing ``path`` into an :class:`InputError` naming ``option``.
+
+    Raises
+    ------
+    InputError
+        ``"--save: cannot write out.csv: No space left on device"``.
+    """
+    try:
+        yield
+    except OSError as exc:
+        raise InputError(f"{option}: cannot write {path}: {os_reason(exc)}") from None
+
+
+def os_reason(exc: OSError) -> str:
+    """What an :class:`OSError` says, without its errno (``"Permission denied: 'a/b'"``)."""
+    reason = exc.strerror or one_line(exc)
+    if exc.filename is not None and exc.strerror:
+        reason += f": '{exc.filename}'"
+    return reason
+
+
 def require_at_least(option: str, value: int | None, minimum: int = 1) -> None:
     """Refuse an integer option below ``minimum`` (``None``: not given, accepted).
 
@@ -196,7 +274,11 @@ def one_line(exc: BaseException) -> str:
 
 
 def handles_input_errors(func: F) -> F:
-    """Turn :class:`InputError` into ``error: ...`` on stderr and exit status 2."""
+    """Turn :class:`InputError` into ``error: ...`` on stderr and exit status 2.
+
+    An :class:`OSError` that no command turned into an :class:`InputError` (a file that cannot
+    be read or written) gets the same one line, ``error: <file>: <reason>``.
+    """
 
     @functools.wraps(func)
     def wrapper(*args: Any, **kwargs: Any) -> Any:
@@ -204,6 +286,10 @@ def handles_input_errors(func: F) -> F:
             return func(*args, **kwargs)
         except InputError as exc:
             typer.echo(f"error: {one_line(exc)}", err=True)
+            raise typer.Exit(EXIT_INPUT_ERROR) from None
+        except OSError as exc:
+            where = exc.filename if exc.filename is not None else "input/output"
+            typer.echo(f"error: {where}: {exc.strerror or one_line(exc)}", err=True)
             raise typer.Exit(EXIT_INPUT_ERROR) from None
 
     return wrapper  # type: ignore[return-value]
@@ -350,7 +436,8 @@ def emit(result: Any, as_json: bool, title: str) -> None:
 # files
 
 
-def save_result(path: Path | None, result: Any, write_csv: Callable[[Path], None]) -> None:
+def save_result(path: Path | None, result: Any, write_csv: Callable[[Path], None],
+                option: str = "--save") -> None:
     """``--save``: write a result to ``.nc`` (``result.to_dataset()``) or CSV, then say so.
 
     Parameters
@@ -361,14 +448,23 @@ def save_result(path: Path | None, result: Any, write_csv: Callable[[Path], None
         The result; ``.nc`` needs its ``to_dataset()`` (and xarray).
     write_csv
         Writes the CSV of the result to the path it is given (any suffix but ``.nc``).
+    option
+        The option named in the message of an I/O error.
+
+    Raises
+    ------
+    InputError
+        If the file cannot be written (``"--save: cannot write a/b.csv: a is not a folder"``).
     """
     if path is None:
         return
-    path.parent.mkdir(parents=True, exist_ok=True)
-    if path.suffix.lower() == ".nc":
-        result.to_dataset().to_netcdf(path)
-    else:
-        write_csv(path)
+    check_output(path, option)
+    with writing(option, path):
+        path.parent.mkdir(parents=True, exist_ok=True)
+        if path.suffix.lower() == ".nc":
+            result.to_dataset().to_netcdf(path)
+        else:
+            write_csv(path)
     say(f"wrote {path}")
 
 
