@@ -8,7 +8,8 @@ output is human-readable. Progress and log messages go to stderr.
 
 Bad input (:class:`flagflutter.errors.InputError`, including
 :class:`flagflutter.case.CaseError`) ends the command with a one-line ``error: ...`` on stderr
-and exit status 2, without a traceback. Analysis modules are imported inside the commands, so
+and exit status 2, without a traceback; so does a usage error (a bad choice, a missing or unknown
+option: :mod:`flagflutter.cli.usage`). Analysis modules are imported inside the commands, so
 this package imports without them.
 
 Layout: :mod:`flagflutter.cli.common` holds the plumbing every command uses (option types, the
@@ -28,6 +29,7 @@ import typer
 from flagflutter.cli import aero, bench, branches, case, flutter, forced, lco, modes, reproduce
 from flagflutter.cli import sweep as sweep_cmd
 from flagflutter.cli.common import EXIT_INPUT_ERROR, AeroModel, handles_input_errors, one_line
+from flagflutter.cli.usage import OneLineGroup
 from flagflutter.errors import InputError
 from flagflutter.jsonable import dumps_json, to_jsonable
 from flagflutter.version import __version__
@@ -36,6 +38,7 @@ __all__ = ["AeroModel", "app", "dumps_json", "main", "to_jsonable"]
 
 app = typer.Typer(
     name="flagflutter",
+    cls=OneLineGroup,
     help="Flutter and limit cycle oscillations of a cantilevered plate behind a rigid support "
     "(Tang, Yamamoto & Dowell 2003).",
     no_args_is_help=True,
@@ -81,7 +84,6 @@ for _group, _commands in COMMANDS.items():
     for _name, _command in _commands.items():
         _group.command(_name)(handles_input_errors(_command))
 del _group, _commands, _name, _command
-
 
 
 def main() -> None:
