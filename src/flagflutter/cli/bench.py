@@ -6,19 +6,32 @@ from typing import Annotated
 
 import typer
 
-from flagflutter.cli.common import CaseArg, JsonOpt, SetOpt, emit, function, load, running, say
+from flagflutter.cli.common import (
+    CaseArg,
+    JsonOpt,
+    SetOpt,
+    emit,
+    function,
+    load,
+    no_default,
+    reject,
+    running,
+    say,
+)
 
 
 def bench(
     case: CaseArg = None,
     overrides: SetOpt = None,
-    repeat: Annotated[int, typer.Option(help="Runs per benchmark (the median is shown).")] = 3,
-    march_s: Annotated[
-        float, typer.Option("--march-s", help="Simulated seconds of each nonlinear march.")
-    ] = 20.0,
-    direct_steps: Annotated[
-        int, typer.Option(help="Steps of the direct (whole Eq. 24 per step) algorithm.")
-    ] = 200,
+    repeat: Annotated[int | None, no_default(
+        "Runs per benchmark (the median is shown) [default: 3]."
+    )] = None,
+    march_s: Annotated[float | None, no_default(
+        "Simulated seconds of each nonlinear march [default: 20].", "--march-s"
+    )] = None,
+    direct_steps: Annotated[int | None, no_default(
+        "Steps of the direct (whole Eq. 24 per step) algorithm [default: 200]."
+    )] = None,
     fine: Annotated[
         bool, typer.Option("--fine/--no-fine", help="Run the fine-lattice flutter solve.")
     ] = True,
@@ -29,6 +42,12 @@ def bench(
 ) -> None:
     """Time the package's analyses on a case (medians of several runs; docs/performance.md)."""
     c = load(case, overrides)
+    if quick:
+        reject({"--repeat": repeat, "--march-s": march_s, "--direct-steps": direct_steps},
+               "not with --quick (it runs each benchmark once, 1 s marches, 20 direct steps)")
+    repeat = 3 if repeat is None else repeat
+    march_s = 20.0 if march_s is None else march_s
+    direct_steps = 200 if direct_steps is None else direct_steps
     run_bench = function("flagflutter.bench", "run_bench")
     say(f"bench: case '{c.name}', repeat {1 if quick else repeat}{' (quick)' if quick else ''}")
     with running():

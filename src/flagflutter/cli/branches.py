@@ -15,17 +15,19 @@ from flagflutter.cli.common import (
     CaseArg,
     JsonOpt,
     SetOpt,
+    check_output,
     choices,
     emit,
     function,
     load,
     no_default,
+    reject,
     require_at_least,
-    require_suffix,
     running,
     save_result,
     say,
     write_rows_csv,
+    writing,
 )
 
 BranchNonlinearity = choices(
@@ -46,7 +48,9 @@ def branches(
         AeroModel, typer.Option(help="Aerodynamics in the harmonic balance: the full lattice "
                                 "(exact, Eq. 24) or the reduced-order model (Eq. 25).")
     ] = AeroModel.FULL,
-    rom_modes: Annotated[int, typer.Option(help="Aerodynamic eigenmodes of the ROM (Ra).")] = 11,
+    rom_modes: Annotated[int | None, no_default(
+        "Aerodynamic eigenmodes of the ROM (Ra), only with --aero rom [default: 11]."
+    )] = None,
     harmonics: Annotated[int, typer.Option(help="Harmonics H of the Fourier series.")] = 5,
     nonlinearity: Annotated[
         BranchNonlinearity, typer.Option(help="Structural nonlinearities kept.")
@@ -70,9 +74,12 @@ def branches(
 ) -> None:
     """Limit-cycle branch from the flutter (Hopf) point: harmonic balance + continuation."""
     c = load(case, overrides)
-    require_suffix(save, "--save", SAVE_SUFFIXES)
-    require_suffix(plot, "--plot", PLOT_SUFFIXES)
+    if aero is not AeroModel.ROM:
+        reject({"--rom-modes": rom_modes}, "only with --aero rom")
     require_at_least("--rom-modes", rom_modes)
+    rom_modes = 11 if rom_modes is None else rom_modes
+    check_output(save, "--save", SAVE_SUFFIXES)
+    check_output(plot, "--plot", PLOT_SUFFIXES)
     run_branches = function("flagflutter.cubic.branches", "run_branches")
     say(f"branches: case '{c.name}', aero {aero.value}, nonlinearity {nonlinearity.value}, "
         f"H = {harmonics}")
@@ -87,6 +94,7 @@ def branches(
                                                                  for p in result.points]))
     if plot is not None:
         figure = importlib.import_module("flagflutter.report.branch_figure")
-        figure.save_branch_figure(plot, [figure.branch_dict(result)])
+        with writing("--plot", plot):
+            figure.save_branch_figure(plot, [figure.branch_dict(result)])
         say(f"wrote {plot}")
     emit(result, as_json, f"limit-cycle branch of case '{c.name}'")

@@ -14,12 +14,13 @@ from flagflutter.cli.common import (
     CaseArg,
     JsonOpt,
     SetOpt,
+    check_output,
     emit,
     function,
     load,
     no_default,
+    reject,
     require_at_least,
-    require_suffix,
     running,
     save_result,
     say,
@@ -38,9 +39,9 @@ def flutter(
     aero: Annotated[
         AeroModel, typer.Option(help="Aerodynamics: the full lattice or the reduced-order model.")
     ] = AeroModel.FULL,
-    rom_modes: Annotated[
-        int, typer.Option(help="Aerodynamic eigenmodes kept by --aero rom (the paper's Ra).")
-    ] = 11,
+    rom_modes: Annotated[int | None, no_default(
+        "Aerodynamic eigenmodes kept by --aero rom (the paper's Ra) [default: 11]."
+    )] = None,
     speed_min: Annotated[float, typer.Option(help="Lowest flow speed searched, m/s.")] = 1.0,
     speed_max: Annotated[float, typer.Option(help="Highest flow speed searched, m/s.")] = 80.0,
     save: SaveOpt = None,
@@ -54,12 +55,15 @@ def flutter(
         raise InputError(
             f"--speed-max: must be > --speed-min = {speed_min:g} m/s (got {speed_max!r})"
         )
+    if aero is not AeroModel.ROM:
+        reject({"--rom-modes": rom_modes}, "only with --aero rom")
     require_at_least("--rom-modes", rom_modes)
+    rom_modes = 11 if rom_modes is None else rom_modes
+    check_output(save, "--save", SAVE_SUFFIXES)
     run_flutter = function("flagflutter.linear.flutter", "run_flutter")
     rom = f", {rom_modes} aerodynamic modes" if aero is AeroModel.ROM else ""
     say(f"flutter: case '{c.name}', aero {aero.value}{rom}, "
         f"U in [{speed_min:g}, {speed_max:g}] m/s")
-    require_suffix(save, "--save", SAVE_SUFFIXES)
     with running("tracking eigenvalues", not as_json) as advance:
         result = run_flutter(
             c,

@@ -13,12 +13,12 @@ from flagflutter.cli.common import (
     JsonOpt,
     NonlinearityOpt,
     SetOpt,
+    check_output,
     choices,
     emit,
     function,
     load,
     no_default,
-    require_suffix,
     running,
     save_result,
     say,
@@ -54,7 +54,7 @@ def forced(
 ) -> None:
     """Forced response in vacuo: harmonic trailing-edge force swept in frequency (paper Fig. 3)."""
     c = load(case, overrides)
-    require_suffix(save, "--save", SAVE_SUFFIXES)
+    check_output(save, "--save", SAVE_SUFFIXES)
     run_forced = function("flagflutter.cubic.forced", "run_forced")
     say(f"forced: case '{c.name}', amplitude {amplitude:g}, {start:g}-{stop:g} Hz step {step:g}, "
         f"{direction.value}, nonlinearity {nonlinearity.value}, dwell {dwell:g} s")

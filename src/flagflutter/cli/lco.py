@@ -26,6 +26,7 @@ from flagflutter.cli.common import (
     JsonOpt,
     NonlinearityOpt,
     SetOpt,
+    check_output,
     choices,
     emit,
     function,
@@ -33,12 +34,12 @@ from flagflutter.cli.common import (
     no_default,
     print_json,
     reject,
-    require_suffix,
     running,
     save_result,
     say,
     stderr,
     write_rows_csv,
+    writing,
 )
 from flagflutter.cli.tables import fmt_cell
 from flagflutter.errors import InputError
@@ -121,9 +122,9 @@ def lco(
     speeds: Annotated[
         str | None, no_default("A sweep: START:STOP:STEP or a comma list, m/s.")
     ] = None,
-    direction: Annotated[
-        DirectionOpt, typer.Option(help="Sweep order; each run starts from the last state.")
-    ] = DirectionOpt.UP,
+    direction: Annotated[DirectionOpt | None, no_default(
+        "Order of a sweep (--speeds); each run starts from the last state [default: up]."
+    )] = None,
     aero: Annotated[AeroModel | None, no_default(
         "Reduced-order model (the paper's choice) or full lattice (paper model; default rom)."
     )] = None,
@@ -164,6 +165,9 @@ def lco(
     c = load(case, overrides)
     if sum(v is not None for v in (speed, speed_ratio, speeds)) != 1:
         raise InputError("--speed: give exactly one of --speed, --speed-ratio and --speeds")
+    if speeds is None:
+        reject({"--direction": direction}, "only for a sweep (--speeds)")
+    direction = direction or DirectionOpt.UP
     if model is LcoModelOpt.LARGE_AMPLITUDE:
         reject({"--aero": aero, "--rom-modes": rom_modes, "--nonlinearity": nonlinearity,
                 "--speed-ratio": speed_ratio},
@@ -172,13 +176,15 @@ def lco(
         _large_amplitude(c, speed=speed, speeds=speeds, direction=direction.value,
                          aerodynamics=(aerodynamics or LaAerodynamicsOpt.NONLINEAR).value,
                          structure=(structure or LaStructureOpt.EXACT).value,
-                         interface=(interface or LaInterfaceOpt.EXACT).value,
+                         interface=None if interface is None else interface.value,
                          duration=duration, initial_amplitude=initial_amplitude, save=save,
                          checkpoint=checkpoint, plot=plot, as_json=as_json)
         return
     reject({"--aerodynamics": aerodynamics, "--structure": structure, "--interface": interface,
             "--checkpoint": checkpoint, "--plot": plot}, "only with --model large-amplitude")
     aero = aero or AeroModel.ROM
+    if aero is not AeroModel.ROM:
+        reject({"--rom-modes": rom_modes}, "only with --aero rom")
     nonlinearity = nonlinearity or NonlinearityOpt.FULL
     options = dict(aero=aero.value, rom_modes=11 if rom_modes is None else rom_modes,
                    nonlinearity=nonlinearity.value,
@@ -186,7 +192,7 @@ def lco(
                    initial_amplitude=initial_amplitude)
     if speeds is not None:
         values = speed_list(speeds)
-        require_suffix(save, "--save", (".csv",), SWEEP_CSV)
+        check_output(save, "--save", (".csv",), rule=SWEEP_CSV)
         lco_sweep = function("flagflutter.cubic.lco", "lco_sweep")
         keep = _sweep_rows(save, lambda r: r.to_dict(), lambda r: (
             f"  U = {r.speed_m_s:.3f} m/s ({r.direction}): {r.outcome}, "
@@ -196,7 +202,7 @@ def lco(
             results = lco_sweep(c, values, direction=direction.value, on_result=keep, **options)
         _emit_sweep(results, as_json, lambda r: r.to_dict(), lambda r: r)
         return
-    require_suffix(save, "--save", SAVE_SUFFIXES)
+    check_output(save, "--save", SAVE_SUFFIXES)
     run_lco = function("flagflutter.cubic.lco", "run_lco")
     say(f"lco: case '{c.name}', aero {aero.value}, nonlinearity {nonlinearity.value}")
     with running("time marching", not as_json) as advance:
@@ -207,13 +213,20 @@ def lco(
 
 
 def _large_amplitude(c: Case, *, speed: float | None, speeds: str | None, direction: str,
-                     aerodynamics: str, structure: str, interface: str, duration: float | None,
-                     initial_amplitude: float, save: Path | None, checkpoint: Path | None,
-                     plot: Path | None, as_json: bool) -> None:
+                     aerodynamics: str, structure: str, interface: str | None,
+                     duration: float | None, initial_amplitude: float, save: Path | None,
+                     checkpoint: Path | None, plot: Path | None, as_json: bool) -> None:
     """``flagflutter lco --model large-amplitude`` (docs/large_amplitude_cli.md)."""
     options: dict[str, Any] = dict(aerodynamics=aerodynamics, structure=structure,
                                    duration=3.0 if duration is None else duration,
                                    initial_amplitude=initial_amplitude)
+    if interface is not None and aerodynamics != "linear":
+        raise InputError("--interface: only with --aerodynamics linear (the paper's coupling "
+                         "is defined on the planar lattice; the nonlinear one follows the plate)")
+    if aerodynamics == "linear" and c.model.aerodynamics == "2d":
+        raise InputError("--aerodynamics: 'linear' needs model.aerodynamics = '3d' (the 2D "
+                         "large-amplitude model has the nonlinear lattice only)")
+    interface = interface or "exact"
     values = [speed] if speeds is None else speed_list(speeds)
     function(LA_SWEEP, "check_options")(values, direction=direction, **options)
     if interface != "exact":  # to the marcher (the default keeps the checkpoint keys as they were)
@@ -222,7 +235,7 @@ def _large_amplitude(c: Case, *, speed: float | None, speeds: str | None, direct
              f"{structure} plate)")
     if speeds is None:
         reject({"--checkpoint": checkpoint, "--plot": plot}, "only for a sweep (--speeds)")
-        require_suffix(save, "--save", SAVE_SUFFIXES)
+        check_output(save, "--save", SAVE_SUFFIXES)
         run = function(LA_RUN, "run_large_amplitude_lco")
         say(f"lco: case '{c.name}', {model}")
         with running("time marching", not as_json) as advance:
@@ -233,8 +246,9 @@ def _large_amplitude(c: Case, *, speed: float | None, speeds: str | None, direct
         else:
             emit(result.summary(), False, f"lco (large-amplitude) of case '{c.name}'")
         return
-    require_suffix(save, "--save", (".csv",), SWEEP_CSV)
-    require_suffix(plot, "--plot", PLOT_SUFFIXES)
+    check_output(save, "--save", (".csv",), rule=SWEEP_CSV)
+    check_output(plot, "--plot", PLOT_SUFFIXES)
+    check_output(checkpoint, "--checkpoint", folder=True)
     sweep_fn = function(LA_SWEEP, "large_amplitude_sweep")
     keep = _sweep_rows(save, lambda r: r.summary(), lambda r: (
         f"  U = {r.speed_m_s:.3f} m/s ({r.direction}, {r.start}): {r.outcome}, "
@@ -255,7 +269,8 @@ def _large_amplitude(c: Case, *, speed: float | None, speeds: str | None, direct
                            checkpoint=checkpoint, progress=progress, **options)
     if plot is not None:
         fig = function("flagflutter.report.large_amplitude_figure", "save_large_amplitude_figure")
-        fig(plot, {f"{structure} plate + {aerodynamics} lattice": results})
+        with writing("--plot", plot):
+            fig(plot, {f"{structure} plate + {aerodynamics} lattice": results})
         say(f"wrote {plot}")
     _emit_sweep(results, as_json, lambda r: r.to_dict(history=False), lambda r: r.summary())
 
@@ -301,7 +316,8 @@ def _sweep_rows(save: Path | None, row: Callable[[Any], dict],
         rows.append(row(result))
         stderr().print(line(result))
         if save is not None:
-            write_rows_csv(save, rows)
+            with writing("--save", save):
+                write_rows_csv(save, rows)
 
     return keep
 

@@ -12,6 +12,7 @@ from flagflutter.cli.common import (
     CaseArg,
     JsonOpt,
     SetOpt,
+    check_output,
     function,
     load,
     no_default,
@@ -39,6 +40,7 @@ def reproduce(
     """Run every analysis of the paper and write a report folder (open OUT/index.html)."""
     c = load(case, overrides)
     require_at_least("--jobs", jobs)
+    check_output(out, "--out", folder=True)
     run = function("flagflutter.report", "reproduce")
     err = stderr()
     err.print(f"reproduce: case '{c.name}', {'quick' if quick else 'full'} run -> {out}")

@@ -10,10 +10,12 @@ from rich.progress import TextColumn
 
 from flagflutter.cli.common import (
     JsonOpt,
+    check_output,
     function,
     no_default,
     print_json,
     progress_bar,
+    reject,
     say,
     stderr,
     stdout_to_stderr,
@@ -53,6 +55,12 @@ def sweep(
     if plot is not None:
         if study is not None or out is not None:
             raise InputError("--plot: give only the study folder (flagflutter sweep --plot DIR)")
+        reject({"--workers": workers, "--scheduler": scheduler,
+                "--retry-failed": retry_failed or None},
+               "only when running a study, not with --plot DIR")
+        if not plot.is_dir():
+            raise InputError(f"--plot: must be the folder of a finished study (got '{plot}')")
+        check_output(plot / "plots", "--plot", folder=True)
         files = function("flagflutter.study", "plot_study")(plot)
         for f in files:
             say(f"wrote {f}")
@@ -63,6 +71,10 @@ def sweep(
         raise InputError("STUDY: give a study file (or --plot DIR)")
     if out is None:
         raise InputError("--out: give the study folder, e.g. --out results/my-study")
+    if scheduler is not None and "://" in scheduler:
+        reject({"--workers": workers}, "not with a running Dask scheduler (its workers are "
+               "what it has; --workers sizes --scheduler local or the local processes)")
+    check_output(out, "--out", folder=True)
     err = stderr()
     summary: dict[str, Any] = {}
     with progress_bar(err, "sweep", TextColumn("{task.fields[info]}")) as bar:
