@@ -9,6 +9,7 @@ identical to that of a run never interrupted.
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import signal
@@ -135,3 +136,50 @@ def test_a_worker_killed_mid_run_is_replaced_and_its_points_rerun(tmp_path, refe
     assert killed, "no worker was killed"
     assert (ds["status"].values == "ok").all(), ds["status"].values
     xr.testing.assert_identical(xr.open_dataset(out / "results.nc").load(), reference[0])
+
+
+def _alive(process) -> bool:
+    """A process still running (a zombie waiting for its parent to reap it has ended)."""
+    psutil = pytest.importorskip("psutil")
+    try:
+        return process.status() != psutil.STATUS_ZOMBIE
+    except psutil.NoSuchProcess:
+        return False
+
+
+def test_sigkill_of_the_main_process_alone_ends_every_process_of_the_sweep(tmp_path):
+    # SIGKILL of the main process alone (not its group: a user's `kill -9 PID`, or a job
+    # runner that signals one pid) used to leave the forkserver, the resource tracker and two
+    # workers running, idle, for ever. Each worker now watches a pipe whose only writing end is
+    # in the main process; the forkserver and the tracker end when the workers have. All the
+    # sweep's processes must be gone within 10 s (measured: about 0.1 s on an idle machine;
+    # the margin is for a loaded CI runner).
+    psutil = pytest.importorskip("psutil")
+    study = tmp_path / "study.toml"
+    study.write_text(STUDY)
+    out = tmp_path / "out"
+    proc = _run(study, out)
+    try:
+        main = psutil.Process(proc.pid)
+        deadline = time.monotonic() + 120.0
+        family: list = []
+        while time.monotonic() < deadline and proc.poll() is None:
+            family = main.children(recursive=True)
+            done = len(list((out / "points").glob("*.json"))) if (out / "points").is_dir() else 0
+            if done >= 1 and len(family) >= 4:  # forkserver, resource tracker, two workers
+                break
+            time.sleep(0.05)
+        assert proc.poll() is None, "the sweep ended before it could be killed"
+        family = main.children(recursive=True)
+        assert len(family) >= 4, [p.cmdline() for p in family]
+        os.kill(proc.pid, signal.SIGKILL)
+        proc.wait(timeout=30)
+        killed_at = time.monotonic()
+        while time.monotonic() - killed_at < 10.0 and any(_alive(p) for p in family):
+            time.sleep(0.05)
+        left = [p.pid for p in family if _alive(p)]
+        assert not left, f"processes of the sweep still running 10 s after: {left}"
+    finally:
+        with contextlib.suppress(ProcessLookupError, PermissionError):
+            os.killpg(proc.pid, signal.SIGKILL)  # clean up whatever a failure left
+        proc.stdout.close()

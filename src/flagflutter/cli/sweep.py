@@ -58,8 +58,6 @@ def sweep(
         reject({"--workers": workers, "--scheduler": scheduler,
                 "--retry-failed": retry_failed or None},
                "only when running a study, not with --plot DIR")
-        if not plot.is_dir():
-            raise InputError(f"--plot: must be the folder of a finished study (got '{plot}')")
         check_output(plot / "plots", "--plot", folder=True)
         files = function("flagflutter.study", "plot_study")(plot)
         for f in files:

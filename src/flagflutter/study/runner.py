@@ -15,6 +15,11 @@ Executors:
 - ``scheduler = "local"``: a Dask ``LocalCluster`` of ``workers`` processes on 127.0.0.1.
 
 At most about one point per worker is in flight, so a killed run loses at most those.
+Local worker processes end when the process running the sweep ends, however it ends (also
+SIGKILL of that process alone): each holds the reading end of a pipe whose only writing end is
+in the main process, and a watchdog thread exits the worker when that pipe reads end-of-file.
+With the workers gone, the forkserver and the resource tracker (whose pipes the workers hold)
+end too.
 Worker processes get ``OPENBLAS_NUM_THREADS=1`` (and OMP, MKL) unless set: one point per core
 with single-threaded BLAS is the fast configuration for these small dense problems, and it
 makes the results independent of the executor.
@@ -27,6 +32,7 @@ import contextlib
 import multiprocessing
 import os
 import sys
+import threading
 import time
 from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass
@@ -304,6 +310,29 @@ class _Executor:
         raise NotImplementedError
 
 
+def _exit_with_parent(alive: Any) -> None:
+    """Worker initializer: end this worker when the main process has gone.
+
+    Parameters
+    ----------
+    alive
+        The reading end of a one-way pipe whose writing end only the main process holds:
+        ``recv`` blocks while it lives and raises ``EOFError`` once it has died (the kernel
+        closes its descriptors however it ends). The worker then exits at once; its result
+        could not be written anyway, and the point stays to be run again on resume.
+    """
+
+    def watch() -> None:
+        try:
+            while True:
+                alive.recv()
+        except (EOFError, OSError):
+            pass
+        os._exit(1)
+
+    threading.Thread(target=watch, name="flagflutter-parent-watch", daemon=True).start()
+
+
 def _single_threaded_blas() -> None:
     for var in _BLAS_VARS:  # inherited by the worker processes started after this
         os.environ.setdefault(var, "1")
@@ -316,7 +345,12 @@ class _Pool(_Executor):
         self._ctx = multiprocessing.get_context("forkserver" if "forkserver" in methods
                                                 else "spawn")
         self.slots = workers
-        self._pool = cf.ProcessPoolExecutor(workers, mp_context=self._ctx)
+        self._alive_r, self._alive_w = self._ctx.Pipe(duplex=False)
+        self._pool = self._new_pool()
+
+    def _new_pool(self) -> cf.ProcessPoolExecutor:
+        return cf.ProcessPoolExecutor(self.slots, mp_context=self._ctx,
+                                      initializer=_exit_with_parent, initargs=(self._alive_r,))
 
     def submit(self, payload: dict[str, Any]) -> Any:
         try:
@@ -335,11 +369,15 @@ class _Pool(_Executor):
 
     def restart(self) -> None:
         self._pool.shutdown(wait=False, cancel_futures=True)
-        self._pool = cf.ProcessPoolExecutor(self.slots, mp_context=self._ctx)
+        self._pool = self._new_pool()
         self.broken = False
 
     def close(self) -> None:
-        self._pool.shutdown(wait=True, cancel_futures=True)
+        try:
+            self._pool.shutdown(wait=True, cancel_futures=True)
+        finally:
+            self._alive_w.close()  # any worker still there ends now
+            self._alive_r.close()
 
 
 class _Dask(_Executor):
