@@ -17,6 +17,7 @@ from typing import Annotated, Any
 import typer
 
 from flagflutter.case import Case
+from flagflutter.cli.advice import lco_advice
 from flagflutter.cli.common import (
     PLOT_SUFFIXES,
     SAVE_SUFFIXES,
@@ -200,7 +201,8 @@ def lco(
         say(f"lco sweep: case '{c.name}', {len(values)} speeds, {direction.value}")
         with running():
             results = lco_sweep(c, values, direction=direction.value, on_result=keep, **options)
-        _emit_sweep(results, as_json, lambda r: r.to_dict(), lambda r: r)
+        _emit_sweep(results, as_json, lambda r: _with_advice(r, initial_amplitude), lambda r: r)
+        _say_advice([lco_advice(r, initial_amplitude) for r in results], as_json)
         return
     check_output(save, "--save", SAVE_SUFFIXES)
     run_lco = function("flagflutter.cubic.lco", "run_lco")
@@ -209,7 +211,27 @@ def lco(
         result = run_lco(c, speed=speed, speed_ratio=speed_ratio, progress=_fraction(advance),
                          **options)
     save_result(save, result, lambda path: path.write_text(_history_csv(result)))
+    if as_json:
+        print_json(_with_advice(result, initial_amplitude))
+        return
     emit(result, as_json, f"lco of case '{c.name}'")
+    _say_advice([lco_advice(result, initial_amplitude)], as_json, stdout=True)
+
+
+def _with_advice(result: Any, initial_amplitude: float) -> dict:
+    """The paper model's JSON object plus ``advice`` (None when it needs none)."""
+    return {**result.to_dict(), "advice": lco_advice(result, initial_amplitude)}
+
+
+def _say_advice(advice: list[str | None], as_json: bool, stdout: bool = False) -> None:
+    """Print each distinct advice once (on stdout after a result's tables, else stderr)."""
+    if as_json and stdout:
+        return
+    for text in dict.fromkeys(a for a in advice if a):
+        if stdout:
+            typer.echo(f"\n{text}")
+        else:
+            say(f"advice: {text}")
 
 
 def _large_amplitude(c: Case, *, speed: float | None, speeds: str | None, direction: str,
