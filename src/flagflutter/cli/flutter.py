@@ -71,11 +71,11 @@ def flutter(
     require_at_least("--rom-modes", rom_modes)
     rom_modes = 11 if rom_modes is None else rom_modes
     check_output(save, "--save", SAVE_SUFFIXES)
+    function(VIZ, "check_outputs")(animate, paraview)
     run_flutter = function("flagflutter.linear.flutter", "run_flutter")
     rom = f", {rom_modes} aerodynamic modes" if aero is AeroModel.ROM else ""
     say(f"flutter: case '{c.name}', aero {aero.value}{rom}, "
         f"U in [{speed_min:g}, {speed_max:g}] m/s")
-    function(VIZ, "check_outputs")(animate, paraview)
     with running("tracking eigenvalues", not as_json) as advance:
         result = run_flutter(
             c,
