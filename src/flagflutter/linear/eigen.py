@@ -11,6 +11,18 @@ structural branch is followed from its in-vacuo value by Newton's method on det 
 step -1 / trace(F^{-1} dF/dz) (no determinant is formed), and continued in speed with linear
 extrapolation. Dense eigen-solves of the whole pencil are kept for verification
 (:func:`dense_growth_rate`).
+
+Long wakes. A wake of W rows adds W roots of det F(z) (coupled wake modes, each next to a pole
+of F, a zero of det K(z)) that crowd a circle |z| ~ |c|^(1/W) -> 1, spaced 2 pi / W in arg z:
+in s, a line Re s ~ ln|c| U / (W dx) with spacing 2 pi / (W dt) = 2 pi U / (W dx), which at
+low speed or with thousands of rows is finer than the structural branches' damping and their
+move between reporting speeds. Newton's method from an in-vacuo guess or a coarse predictor
+then converges to whichever root is nearest, often a wake root, and the tracking follows that
+root on (a branch silently replaced by a wake mode: "no flutter" where there is flutter).
+Hence (i) every Newton correction of the continuation must stay below a fraction
+``WAKE_GAP`` of that spacing (else the substep is halved), and (ii) the roots at the first
+speed are checked by a homotopy in the aerodynamic coupling from the in-vacuo roots (where
+the wake roots sit on their poles and cannot capture a branch), under the same step control.
 """
 
 from __future__ import annotations
@@ -24,9 +36,13 @@ from numpy.typing import NDArray
 
 from flagflutter.linear.system import DiscreteSystem
 
-__all__ = ["BranchRoot", "newton_root", "in_vacuo_guesses", "track_branches", "dense_growth_rate"]
+__all__ = ["BranchRoot", "TrackLoss", "newton_root", "in_vacuo_guesses", "wake_spacing",
+           "start_roots", "track_branches", "dense_growth_rate"]
 
 SystemAt = Callable[[float], DiscreteSystem]
+
+WAKE_GAP = 0.3  # largest Newton correction of a continuation step, in wake-root spacings
+NEUTRAL = 1e-9  # |ln z| below which a dense eigenvalue is neutral to round-off
 
 
 @dataclass(frozen=True)
@@ -51,7 +67,8 @@ class BranchRoot:
 
 
 def newton_root(
-    system: DiscreteSystem, z0: complex, *, tol: float = 1e-11, max_iter: int = 50
+    system: DiscreteSystem, z0: complex, *, tol: float = 1e-11, max_iter: int = 50,
+    max_step: float = 0.1,
 ) -> BranchRoot:
     """Converge a root of det F(z) from the guess ``z0`` by Newton's method.
 
@@ -63,6 +80,8 @@ def newton_root(
     tol : float
         Stop when |dz| < tol * |z|.
     max_iter : int
+    max_step : float
+        Largest Newton step, relative to |z|.
 
     Returns
     -------
@@ -71,28 +90,38 @@ def newton_root(
     Raises
     ------
     RuntimeError
-        If Newton's method does not converge.
+        If Newton's method does not converge, or F(z) is not finite or its SVD fails on the
+        way (never a ``LinAlgError``).
     """
     z = complex(z0)
-    for it in range(1, max_iter + 1):
-        f, df = system.structural_matrix_and_derivative(z)
-        try:
-            tr = np.trace(np.linalg.solve(f, df))
-        except np.linalg.LinAlgError:  # F(z) exactly singular: z is a root to round-off
-            tr = np.inf
-        if tr == 0 or np.isnan(tr):
-            raise RuntimeError(f"Newton on det F(z) broke down at z = {z}")
-        dz = -1.0 / tr
-        # damp steps larger than a tenth of the distance to the origin (keeps ln z defined)
-        lim = 0.1 * abs(z)
-        if abs(dz) > lim:
-            dz *= lim / abs(dz)
-        z += dz
-        if abs(dz) < tol * abs(z):
-            f = system.structural_matrix(z)
-            _, _, vh = np.linalg.svd(f)
-            theta = np.conj(vh[-1])
-            return BranchRoot(z=z, s=complex(np.log(z) / system.dt), theta=theta, iterations=it)
+    with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+        for it in range(1, max_iter + 1):
+            f, df = system.structural_matrix_and_derivative(z)
+            if not (np.all(np.isfinite(f)) and np.all(np.isfinite(df))):
+                # a long wake inside |z| < 1 weighs its far rows by |z|^-W: overflow
+                raise RuntimeError(f"F(z) is not finite at |z| = {abs(z):.6g} (the wake "
+                                   "transfer z^-W overflows)")
+            try:
+                tr = np.trace(np.linalg.solve(f, df))
+            except np.linalg.LinAlgError:  # F(z) exactly singular: z is a root to round-off
+                tr = np.inf
+            if tr == 0 or np.isnan(tr):
+                raise RuntimeError(f"Newton on det F(z) broke down at z = {z}")
+            dz = -1.0 / tr
+            # damp steps larger than max_step of the distance to the origin (keeps ln z defined)
+            lim = max_step * abs(z)
+            if abs(dz) > lim:
+                dz *= lim / abs(dz)
+            z += dz
+            if abs(dz) < tol * abs(z):
+                f = system.structural_matrix(z)
+                try:
+                    _, _, vh = np.linalg.svd(f)
+                except np.linalg.LinAlgError as exc:
+                    raise RuntimeError(f"the null vector of F(z) at z = {z:.6g}: {exc}") from None
+                theta = np.conj(vh[-1])
+                return BranchRoot(z=z, s=complex(np.log(z) / system.dt), theta=theta,
+                                  iterations=it)
     raise RuntimeError(f"Newton on det F(z) did not converge from z0 = {z0}")
 
 
@@ -113,18 +142,188 @@ def _upper(root: BranchRoot) -> BranchRoot:
                       iterations=root.iterations)
 
 
-def _distinct(new: NDArray) -> bool:
-    """No two branches converged to the same root."""
+def _met(new: NDArray) -> tuple[int, int] | None:
+    """The first pair of branches converged to the same root, or None."""
     if len(new) < 2:
-        return True
+        return None
     gap = np.abs(new[:, None] - new[None, :])
     np.fill_diagonal(gap, np.inf)
-    return bool(np.all(gap >= 1e-7 * np.maximum(np.abs(new), 1e-12)[:, None]))
+    bad = gap < 1e-7 * np.maximum(np.abs(new), 1e-12)[:, None]
+    if not bad.any():
+        return None
+    i, j = np.argwhere(bad)[0]
+    return int(min(i, j)), int(max(i, j))
 
 
 def _small_move(prev: NDArray, new: NDArray, rel_step: float) -> bool:
     """Every branch moved by less than ``rel_step`` of its size."""
     return bool(np.all(np.abs(new - prev) <= rel_step * np.maximum(np.abs(prev), 1e-12)))
+
+
+def wake_spacing(wake_rows: int | None, dt: float) -> float:
+    """Spacing 2 pi / (W dt) of the wake's roots along their line in the s-plane, 1/s.
+
+    ``inf`` without a wake (the ROM): nothing crowds the branches.
+    """
+    if not wake_rows:
+        return math.inf
+    return 2.0 * math.pi / (wake_rows * dt)
+
+
+@dataclass(frozen=True)
+class TrackLoss:
+    """Where and why a continuation stopped.
+
+    Attributes
+    ----------
+    parameter : float
+        Last parameter (speed in m/s, or coupling in [0, 1]) reached.
+    target : float
+        The parameter it could not reach.
+    branches : tuple of int
+        The branches concerned (0-based).
+    reason : str
+    """
+
+    parameter: float
+    target: float
+    branches: tuple[int, ...]
+    reason: str
+
+
+class _Coupling:
+    """F(z) with the aerodynamic term scaled by ``lam``: z D2 + D1 + lam (F(z) - z D2 - D1)."""
+
+    def __init__(self, system, lam: float) -> None:
+        self.system, self.lam, self.dt = system, float(lam), system.dt
+        self.d2, self.d1 = system.d2, system.d1
+
+    def structural_matrix_and_derivative(self, z: complex):
+        f, df = self.system.structural_matrix_and_derivative(z)
+        lam = self.lam
+        return (lam * f + (1.0 - lam) * (z * self.d2 + self.d1),
+                lam * df + (1.0 - lam) * self.d2)
+
+    def structural_matrix(self, z: complex):
+        return self.structural_matrix_and_derivative(z)[0]
+
+
+def _step_roots(sysu, pred: NDArray, prev: NDArray, tol: float, rel_step: float,
+                gap: float) -> tuple[list[BranchRoot] | None, str, tuple[int, ...]]:
+    """Newton from the predicted s of each branch; (roots, "", ()) if the step is acceptable.
+
+    A step is refused when Newton fails, when two branches meet, when a branch moves by more
+    than ``rel_step`` of its size, or when Newton's correction from the predictor exceeds
+    ``WAKE_GAP`` of the wake-root spacing ``gap`` (it may have landed on a neighbouring root).
+    """
+    cand = []
+    for j, p in enumerate(pred):
+        try:
+            cand.append(_upper(newton_root(sysu, np.exp(p * sysu.dt), tol=tol)))
+        except RuntimeError as exc:
+            return None, f"Newton failed ({exc})", (j,)
+    s_new = np.array([r.s for r in cand])
+    pair = _met(s_new)
+    if pair is not None:
+        return None, "two branches met", pair
+    moved = np.abs(s_new - prev) > rel_step * np.maximum(np.abs(prev), 1e-12)
+    if moved.any():
+        return None, "a branch moved too far", tuple(int(j) for j in np.nonzero(moved)[0])
+    jump = np.abs(s_new - pred) > WAKE_GAP * gap
+    if jump.any():
+        return None, "a branch jumped among the wake's roots", tuple(
+            int(j) for j in np.nonzero(jump)[0])
+    return cand, "", ()
+
+
+def _continue(family, hist_p: list[float], hist_s: list[NDArray], target: float, h: float,
+              *, tol: float, rel_step: float, max_halvings: int, wake_rows: int | None,
+              lenient: bool) -> tuple[list[BranchRoot] | None, float, TrackLoss | None]:
+    """Continue the roots from ``hist_p[-1]`` to ``target`` with substeps (histories extended).
+
+    Returns (roots at target or None, last step, loss or None). With ``lenient`` a step that
+    only moves a branch too far is accepted after ``max_halvings`` (a pair meeting the real
+    axis moves like a square root); a meeting, a failed Newton or a jump among wake roots
+    never is.
+    """
+    p = hist_p[-1]
+    halvings = 0
+    row = None
+    while p < target:
+        step = min(h, target - p)
+        p_new = p + step
+        if len(hist_p) >= 2:  # secant predictor in s
+            w = step / (hist_p[-1] - hist_p[-2])
+            pred = hist_s[-1] + w * (hist_s[-1] - hist_s[-2])
+        else:
+            pred = hist_s[-1]
+        sysu = family(p_new)
+        gap = wake_spacing(wake_rows, sysu.dt)
+        cand, why, who = _step_roots(sysu, pred, hist_s[-1], tol, rel_step, gap)
+        if cand is None:
+            halvings += 1
+            if halvings <= max_halvings:
+                h = step / 2.0
+                continue
+            if not (lenient and why == "a branch moved too far"):
+                return None, step, TrackLoss(p, p_new, who, why)
+            cand = [_upper(newton_root(sysu, np.exp(q * sysu.dt), tol=tol)) for q in pred]
+        halvings = max(halvings - 1, 0)
+        h = 2.0 * step  # let the substep grow back after a hard spot
+        p = p_new
+        hist_p.append(p)
+        hist_s.append(np.array([r.s for r in cand]))
+        row = cand
+    return row, h, None
+
+
+def start_roots(
+    system, z_guess: NDArray, *, tol: float = 1e-11, wake_rows: int | None = None,
+    rel_step: float = 0.08, max_halvings: int = 12,
+) -> tuple[list[BranchRoot], TrackLoss | None]:
+    """The structural roots at one speed, each the continuation of its in-vacuo root.
+
+    Newton's method from the in-vacuo guesses is checked against a homotopy in the
+    aerodynamic coupling, F_lam(z) = z D2 + D1 + lam (F(z) - z D2 - D1), lam from 0 (the
+    structure alone: the roots are the guesses, the wake roots sit on their poles) to 1, with
+    the step control of the tracking. Where both agree (to 1e-8) the direct root is kept, so
+    short wakes get the roots they always had; where the direct root is another one (a
+    wake root captured it), the homotopy's root is returned.
+
+    Returns
+    -------
+    roots : list of BranchRoot
+        Upper half-plane.
+    loss : TrackLoss or None
+        If the homotopy could not be completed (then ``roots`` are the direct ones).
+    """
+    guesses = np.asarray(z_guess, dtype=complex)
+    direct: list[BranchRoot | None] = []
+    for g in guesses:
+        try:
+            direct.append(_upper(newton_root(system, g, tol=tol)))
+        except RuntimeError:
+            direct.append(None)
+    s_ok = [r.s for r in direct if r is not None]
+    spread = wake_spacing(wake_rows, system.dt)
+    if (all(r is not None for r in direct) and _met(np.array(s_ok)) is None
+            and not math.isfinite(spread)):
+        return direct, None  # no wake to capture a branch: the direct roots stand
+    # homotopy in the coupling
+    row0 = [_upper(newton_root(_Coupling(system, 0.0), g, tol=tol)) for g in guesses]
+    hist_p, hist_s = [0.0], [np.array([r.s for r in row0])]
+    row, _, loss = _continue(lambda lam: _Coupling(system, lam), hist_p, hist_s, 1.0, 0.125,
+                             tol=tol, rel_step=rel_step, max_halvings=max_halvings,
+                             wake_rows=wake_rows, lenient=True)
+    if row is None:
+        if all(r is not None for r in direct):
+            return direct, loss
+        return [], loss
+    out = []
+    for d, h in zip(direct, row, strict=True):
+        same = d is not None and abs(d.s - h.s) <= 1e-8 * abs(h.s)
+        out.append(d if same else h)
+    return out, None
 
 
 def track_branches(
@@ -136,32 +335,40 @@ def track_branches(
     rel_step: float = 0.08,
     max_halvings: int = 10,
     progress: Callable[[int, int], None] | None = None,
+    wake_rows: int | None = None,
+    losses: list[TrackLoss] | None = None,
 ) -> tuple[NDArray[np.complex128], list[list[BranchRoot]]]:
     """Follow structural branches over increasing speeds, with step control.
 
-    Between two reporting speeds the continuation takes substeps, halved until every branch
-    moves by less than ``rel_step`` of its magnitude from the previous root (predicted by
-    secant extrapolation in s) and no two branches collapse onto one root. Roots are kept in
-    the upper half-plane. Where a complex pair meets the real axis the roots move like a
-    square root of the speed; after ``max_halvings`` refinements a step is accepted if only the
-    move is large. If the branches cannot be kept apart, the tracking stops and the remaining
-    rows are NaN (the caller reports it).
+    The roots at ``speeds[0]`` are those of :func:`start_roots`. Between two reporting speeds
+    the continuation takes substeps, halved until every branch moves by less than
+    ``rel_step`` of its magnitude from the previous root (predicted by secant extrapolation
+    in s), Newton's correction from the prediction stays below ``WAKE_GAP`` of the spacing of
+    the wake's roots (``wake_rows``), and no two branches collapse onto one root. Roots are
+    kept in the upper half-plane. Where a complex pair meets the real axis the roots move like
+    a square root of the speed; after ``max_halvings`` refinements a step is accepted if only
+    the move is large. Otherwise the tracking stops, the remaining rows are NaN and the
+    reason is appended to ``losses`` (the caller reports it).
 
     Parameters
     ----------
     system_at : callable
-        ``system_at(U)`` returns the system at speed U (anything with ``dt`` and
-        ``structural_matrix_and_derivative``).
+        ``system_at(U)`` returns the system at speed U (anything with ``dt``, ``d2``, ``d1``
+        and ``structural_matrix_and_derivative``).
     speeds : ndarray, shape (k,)
         Increasing speeds at which the branches are reported, m/s.
     z_start : ndarray, shape (b,)
-        Guesses of the discrete-time eigenvalues at ``speeds[0]``.
+        Guesses of the discrete-time eigenvalues at ``speeds[0]`` (in-vacuo roots).
     rel_step : float
         Largest accepted relative change of a root over one substep.
     max_halvings : int
         Substep refinements allowed per interval before giving up.
     progress : callable, optional
         Called as ``progress(done, total)`` after each reporting speed.
+    wake_rows : int, optional
+        Rows of the lattice's wake (None for a model without one, the ROM).
+    losses : list, optional
+        Receives a :class:`TrackLoss` if the tracking stops.
 
     Returns
     -------
@@ -170,10 +377,17 @@ def track_branches(
     roots : list of list of BranchRoot
         ``roots[i][j]``: branch j at speed i.
 
+    Raises
+    ------
+    RuntimeError
+        If the roots at ``speeds[0]`` cannot be found.
     """
     speeds = np.asarray(speeds, dtype=float)
     sys0 = system_at(float(speeds[0]))
-    row = [_upper(newton_root(sys0, g, tol=tol)) for g in np.asarray(z_start, dtype=complex)]
+    row, loss = start_roots(sys0, z_start, tol=tol, wake_rows=wake_rows)
+    if not row:
+        raise RuntimeError(f"the in-vacuo roots could not be continued to the coupled ones "
+                           f"({loss.reason} at coupling {loss.parameter:.3g})")
     s_prev = np.array([r.s for r in row])
     hist_u, hist_s = [float(speeds[0])], [s_prev]
     s_out = np.zeros((len(speeds), len(row)), dtype=complex)
@@ -181,63 +395,48 @@ def track_branches(
     roots: list[list[BranchRoot]] = [row]
     if progress is not None:
         progress(1, len(speeds))
-    lost = False
     for i in range(1, len(speeds)):
-        u_target = float(speeds[i])
-        u = hist_u[-1]
-        h = u_target - u
-        halvings = 0
-        while u < u_target and not lost:
-            step = min(h, u_target - u)
-            u_new = u + step
-            if len(hist_u) >= 2:  # secant predictor in s
-                w = step / (hist_u[-1] - hist_u[-2])
-                pred = hist_s[-1] + w * (hist_s[-1] - hist_s[-2])
-            else:
-                pred = hist_s[-1]
-            sysu = system_at(u_new)
-            try:
-                cand = [_upper(newton_root(sysu, np.exp(p * sysu.dt), tol=tol)) for p in pred]
-                s_new = np.array([r.s for r in cand])
-                distinct = _distinct(s_new)
-                ok = distinct and _small_move(hist_s[-1], s_new, rel_step)
-            except RuntimeError:
-                distinct = ok = False
-            if not ok:
-                halvings += 1
-                if halvings <= max_halvings:
-                    h = step / 2.0
-                    continue
-                if not distinct:
-                    lost = True
-                    break
-            halvings = max(halvings - 1, 0)
-            h = 2.0 * step  # let the substep grow back after a hard spot
-            u = u_new
-            hist_u.append(u)
-            hist_s.append(s_new)
-            row = cand
-        if lost:
+        h = float(speeds[i]) - hist_u[-1]
+        new, h, loss = _continue(system_at, hist_u, hist_s, float(speeds[i]), h, tol=tol,
+                                 rel_step=rel_step, max_halvings=max_halvings,
+                                 wake_rows=wake_rows, lenient=True)
+        if new is None:
             s_out[i:] = np.nan
+            if losses is not None:
+                losses.append(loss)
             break
         s_out[i] = hist_s[-1]
+        row = new
         roots.append(row)
         if progress is not None:
             progress(i + 1, len(speeds))
     return s_out, roots
 
 
-def dense_growth_rate(system: DiscreteSystem) -> tuple[float, complex]:
+def dense_growth_rate(system: DiscreteSystem, *, exclude_neutral: bool = False
+                      ) -> tuple[float, complex]:
     """Largest real part over *all* eigenvalues of the pencil, by a dense eigen-solve.
+
+    Parameters
+    ----------
+    system : DiscreteSystem
+    exclude_neutral : bool
+        Leave out eigenvalues on the unit circle to round-off, |ln |z|| < ``NEUTRAL`` (e.g.
+        the wake's conserved-circulation mode z = 1 of ``wake_relaxation = 1``, whose s is
+        +-1e-10 by round-off): neutral is not unstable.
 
     Returns
     -------
     growth : float
-        max Re(s), 1/s.
+        max Re(s), 1/s (-inf if every eigenvalue is left out).
     s : complex
         The eigenvalue that attains it.
     """
     s = system.continuous(system.eigenvalues())
     s = s[np.isfinite(s)]
+    if exclude_neutral:
+        s = s[np.abs(s.real) * system.dt >= NEUTRAL]
+        if len(s) == 0:
+            return -math.inf, complex(np.nan)
     k = int(np.argmax(s.real))
     return float(s[k].real), complex(s[k])

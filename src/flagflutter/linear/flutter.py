@@ -23,7 +23,9 @@ from scipy.optimize import brentq
 from flagflutter.case import Case
 from flagflutter.errors import InputError
 from flagflutter.linear.eigen import (
+    NEUTRAL,
     BranchRoot,
+    TrackLoss,
     dense_growth_rate,
     in_vacuo_guesses,
     newton_root,
@@ -251,8 +253,11 @@ def run_flutter(
     z0 = in_vacuo_guesses(
         model.tensors.omega, case.plate.damping_ratio, model.time_scale, sys0.dt
     )
+    wake_rows = model.lattice.wake_rows if aero == "full" else None
+    losses: list[TrackLoss] = []
     try:
-        s_hist, _ = track_branches(system_at, speeds, z0, progress=progress)
+        s_hist, _ = track_branches(system_at, speeds, z0, progress=progress,
+                                   wake_rows=wake_rows, losses=losses)
     except RuntimeError as exc:
         w_max = float(model.tensors.omega.max() / model.time_scale)
         w_dt = w_max * sys0.dt
@@ -266,11 +271,12 @@ def run_flutter(
     aero_states = model.lattice.n_gamma if aero == "full" else rom_used
     notes: list[str] = []
     tracked = np.all(np.isfinite(s_hist), axis=1)
+    loss = losses[0] if losses else None
     if not tracked.all():
         stop = float(speeds[np.argmin(tracked)])
         notes.append(
-            f"eigenvalue tracking stopped below {stop:g} m/s: two branches met and could not "
-            "be told apart; results above are missing"
+            f"eigenvalue tracking stopped below {stop:g} m/s: {_loss_text(loss)}; results "
+            "above are missing"
         )
         # dt = dx / U: at low speed the highest in-vacuo mode may be sampled too coarsely
         w_dt = float(model.tensors.omega.max() / model.time_scale * model.time_step(stop))
@@ -303,8 +309,10 @@ def run_flutter(
         shape = mode_shapes(n, common["mode_x"], 0).T @ q
         dense: float | None = None
         if aero == "rom" or model.lattice.n_gamma <= DENSE_CHECK_MAX:
-            dense, s_dense = dense_growth_rate(_dense_system(model, u_f, aero, rom_modes))
-            if dense > 0 and abs(s_dense - root.s) > 1e-6 * abs(root.s):
+            dense_sys = _dense_system(model, u_f, aero, rom_modes)
+            dense, _ = dense_growth_rate(dense_sys)
+            rate, s_dense = dense_growth_rate(dense_sys, exclude_neutral=True)
+            if rate > 0 and abs(s_dense - root.s) > 1e-6 * abs(root.s):
                 notes.append(
                     f"dense check: another eigenvalue (s = {s_dense:.4g}) is unstable at U_f; "
                     "a branch that the tracking does not follow"
@@ -339,7 +347,11 @@ def run_flutter(
                     "critical_branch is the mode of largest participation"
                 )
                 return result(u_f, root, None)
-        top = speeds[tracked][-1]
+            notes.append(f"dense eigenvalues of the whole pencil from {stop:g} m/s on: no "
+                         "unstable mode")
+        elif not tracked.all():
+            raise InputError(_lost_message(loss, speeds, model, wake_rows), field="speed_range")
+        top = speeds[-1]
         notes.append(f"no flutter between {speeds[0]:g} and {top:g} m/s")
         return FlutterResult(
             flutter_speed_m_s=None,
@@ -370,9 +382,37 @@ def run_flutter(
     def growth_at(u: float) -> float:
         return newton_root(system_at(u), guess(u)).s.real
 
-    u_f = float(brentq(growth_at, u_lo, u_hi, xtol=tolerance, rtol=1e-12))
-    root = newton_root(system_at(u_f), guess(u_f))
+    try:
+        u_f = float(brentq(growth_at, u_lo, u_hi, xtol=tolerance, rtol=1e-12))
+        root = newton_root(system_at(u_f), guess(u_f))
+    except RuntimeError as exc:
+        raise InputError(
+            f"speed_range: the flutter point of mode {branch + 1}'s branch between {u_lo:g} and "
+            f"{u_hi:g} m/s could not be refined ({exc}); try --speed-min/--speed-max closer "
+            "around it (a finer tracking grid)", field="speed_range") from None
     return result(u_f, root, branch)
+
+
+def _loss_text(loss: TrackLoss | None) -> str:
+    """What stopped the tracking, in words."""
+    if loss is None:
+        return "two branches met and could not be told apart"
+    modes = " and ".join(f"mode {j + 1}" for j in loss.branches)
+    return f"{loss.reason} (the branch of {modes}, between {loss.parameter:.4g} and " \
+           f"{loss.target:.4g} m/s)"
+
+
+def _lost_message(loss: TrackLoss | None, speeds, model: AeroelasticModel,
+                  wake_rows: int | None) -> str:
+    """The one-line error of a tracking that stopped where no dense check can take over."""
+    at = f" at {loss.parameter:.4g} m/s" if loss is not None else ""
+    why = _loss_text(loss)
+    wake = (f", fewer lattice.wake_rows ({wake_rows}: the wake's roots crowd the branches)"
+            if wake_rows and wake_rows > 240 else "")
+    return (f"speed_range: the flutter tracking lost the branches{at}: {why}; the answer above "
+            f"that speed is unknown (the dense check is off beyond {DENSE_CHECK_MAX} vortices, "
+            f"here {model.lattice.n_gamma}); try --speed-min/--speed-max closer around the "
+            f"flutter speed (a finer tracking grid){wake}")
 
 
 def _dense_continuation(model: AeroelasticModel, aero: str, rom_modes: int, speeds, start: int,
@@ -383,7 +423,8 @@ def _dense_continuation(model: AeroelasticModel, aero: str, rom_modes: int, spee
     """
 
     def growth(u: float) -> float:
-        return dense_growth_rate(_dense_system(model, u, aero, rom_modes))[0]
+        return dense_growth_rate(_dense_system(model, u, aero, rom_modes),
+                                 exclude_neutral=True)[0]
 
     lo = max(start - 1, 0)
     g_prev = growth(float(speeds[lo]))
@@ -397,7 +438,8 @@ def _dense_continuation(model: AeroelasticModel, aero: str, rom_modes: int, spee
             sys_f = _dense_system(model, u_f, aero, rom_modes)
             z, vec = sys_f.eigenvalues(vectors=True)
             s_all = sys_f.continuous(z)
-            k = int(np.argmax(np.where(np.isfinite(s_all), s_all.real, -np.inf)))
+            live = np.isfinite(s_all) & (np.abs(s_all.real) * sys_f.dt >= NEUTRAL)
+            k = int(np.argmax(np.where(live, s_all.real, -np.inf)))
             try:
                 root = newton_root(system_at(u_f), complex(z[k]))
             except RuntimeError:  # the dense eigenpair itself (its structural part)
