@@ -178,15 +178,20 @@ def test_flutter_beyond_a_branch_collision_by_dense_eigenvalues():
     assert below < 0 < above
 
 
-def test_unfollowable_first_speed_is_a_clear_input_error():
+@pytest.mark.slow
+def test_coarsely_sampled_first_speed_starts_by_coupling_homotopy():
     """A wide heavy-fluid flag from 2 m/s: the step dx/U resolves the sixth mode by
-    omega dt ~ 8 rad, the first roots cannot be followed, and the error names speed_range and
-    says what to change (no traceback from inside the solver)."""
+    omega dt ~ 8 rad and Newton from the in-vacuo guesses fails there (this used to be an
+    InputError). The start roots now come from a homotopy in the aerodynamic coupling, so the
+    run from 2 m/s gives the flutter point of a run from 8 m/s (measured 20.985116 and
+    20.985111 m/s): within twice the bracketing tolerance, 2e-3 m/s. Slow: ~50 s."""
     base = case_with(Case(), **{"support.length": 0.0, "model.modes": 6,
                                 "lattice.chordwise": 40, "lattice.spanwise": 6,
                                 "lattice.wake_rows": 40, "plate.width": 0.54})
     p = base.plate
     mstar = 0.05 * 200 ** (10 / 13)
     case = case_with(base, **{"flow.density": mstar * p.density * p.thickness / p.length})
-    with pytest.raises(InputError, match="speed_range: .*raise speed_min"):
-        run_flutter(case, speed_range=(2.0, 100.0))
+    low = run_flutter(case, speed_range=(2.0, 100.0))
+    high = run_flutter(case, speed_range=(8.0, 100.0))
+    assert abs(low.flutter_speed_m_s - high.flutter_speed_m_s) < 2e-3
+    assert low.flutter_frequency_hz > 1.0

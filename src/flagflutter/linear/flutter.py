@@ -310,8 +310,12 @@ def run_flutter(
         dense: float | None = None
         if aero == "rom" or model.lattice.n_gamma <= DENSE_CHECK_MAX:
             dense_sys = _dense_system(model, u_f, aero, rom_modes)
-            dense, _ = dense_growth_rate(dense_sys)
-            rate, s_dense = dense_growth_rate(dense_sys, exclude_neutral=True)
+            s_all = dense_sys.continuous(dense_sys.eigenvalues())
+            s_all = s_all[np.isfinite(s_all)]
+            dense = float(s_all.real.max())  # reported as computed, neutral roots included
+            live = s_all[np.abs(s_all.real) * dense_sys.dt >= NEUTRAL]  # judged without them
+            rate = float(live.real.max()) if len(live) else -math.inf
+            s_dense = complex(live[np.argmax(live.real)]) if len(live) else 0j
             if rate > 0 and abs(s_dense - root.s) > 1e-6 * abs(root.s):
                 notes.append(
                     f"dense check: another eigenvalue (s = {s_dense:.4g}) is unstable at U_f; "
