@@ -25,7 +25,7 @@ LAYERS: dict[str, int] = {
     "cubic": 4, "large_amplitude": 4,
     "study": 5, "bench": 5,
     "report": 6,
-    "cli": 7, "__init__": 7, "__main__": 7,
+    "cli": 7, "api": 7, "__init__": 7, "__main__": 7,
 }
 
 

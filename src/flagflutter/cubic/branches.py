@@ -206,6 +206,8 @@ class BranchResult:
         )
         return ds
 
+    to_xarray = to_dataset  # the documented name (docs/api.md); to_dataset stays
+
 
 def _shape_stats(model: AeroelasticModel, coeffs: Array, basis) -> tuple[float, float]:
     """Peak |w(L)/L| and peak |w'| over the period (samples of the HB signal)."""

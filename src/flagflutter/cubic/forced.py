@@ -245,6 +245,8 @@ class ForcedResult:
             attrs=attrs,
         )
 
+    to_xarray = to_dataset  # the documented name (docs/api.md); to_dataset stays
+
 
 # --- helpers ----------------------------------------------------------------------------------
 

@@ -127,6 +127,8 @@ class LcoResult:
                    if not isinstance(v, dict)},
         )
 
+    to_xarray = to_dataset  # the documented name (docs/api.md); to_dataset stays
+
 
 def _check(name: str, value: float, low: float, high: float) -> float:
     if not (isinstance(value, int | float) and math.isfinite(value) and low <= value <= high):

@@ -250,6 +250,8 @@ class LargeAmplitudeLcoResult:
         attrs = {k: ("" if v is None else v) for k, v in self.summary().items()}
         return xr.Dataset(data, coords=coords, attrs=attrs)
 
+    to_xarray = to_dataset  # the documented name (docs/api.md); to_dataset stays
+
 
 # ---------------------------------------------------------------------------------------------
 # validation

@@ -174,6 +174,8 @@ class FlutterResult:
             "notes": list(self.notes),
         }
 
+    to_xarray = to_dataset  # the documented name (docs/api.md); to_dataset stays
+
 
 def _speed_grid(speed_range: tuple[float, float], points: int) -> NDArray[np.float64]:
     lo, hi = (float(v) for v in speed_range)

@@ -227,6 +227,8 @@ class ModesResult:
         }
         return xr.Dataset(data_vars=data_vars, coords=coords, attrs=attrs)
 
+    to_xarray = to_dataset  # the documented name (docs/api.md); to_dataset stays
+
 
 def run_modes(case: Case | None = None, *, n_stations: int = DEFAULT_STATIONS) -> ModesResult:
     """Natural frequencies, mode shapes and backbone coefficients of a case's plate in vacuo.
