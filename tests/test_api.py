@@ -94,7 +94,8 @@ def test_modes_and_flutter_match_the_cli() -> None:
 def test_forced_and_lco_match_the_cli() -> None:
     f = ff.forced(0.5, coarse(), start_hz=27.0, stop_hz=29.0, step_hz=1.0, dwell_s=1.0)
     assert to_jsonable(f.to_dict()) == cli_json(
-        "forced", "--amplitude", "0.5", *SET, "--start", "27", "--stop", "29", "--step", "1", "--dwell", "1")
+        "forced", "--amplitude", "0.5", *SET, "--start", "27", "--stop", "29", "--step", "1",
+        "--dwell", "1")
     assert f.to_xarray().sizes["frequency"] == 3
     one = ff.lco(coarse(), speed=30.0, duration=1.0, nonlinearity="stiffness")
     assert to_jsonable(one.to_dict()) == cli_json(
