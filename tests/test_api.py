@@ -120,6 +120,9 @@ def test_sweep_matches_the_cli(tmp_path: Path) -> None:
         k: v for k, v in cli.items() if k not in ("out", "seconds")}
     assert ours["points"] == 2 and ours["failed"] == 0 and ours["run"] == 2
     assert r["frequencies_hz"].dims == r.to_xarray()["frequencies_hz"].dims
+    # what flagflutter.sweep returned before (the Dataset) still reads through the result
+    assert r.attrs["points"] == 2 and r.sel({"plate.thickness": 3e-4}).sizes == r.isel(
+        {"plate.thickness": 0}).sizes
 
 
 @pytest.mark.filterwarnings("ignore:No artists with labels")  # figures of stages not run

@@ -100,6 +100,9 @@ class StudyResult:
         Points found on disk, points run now.
     seconds : float or None
         Wall time of the run, s.
+
+    ``result[name]`` and the other attributes of the dataset (``result.sel(...)``) read
+    :attr:`dataset`.
     """
 
     dataset: Any
@@ -121,6 +124,13 @@ class StudyResult:
     def __getitem__(self, key: Any) -> Any:
         """``result[name]`` is ``result.dataset[name]``."""
         return self.dataset[key]
+
+    def __getattr__(self, name: str) -> Any:
+        """Other attributes are the dataset's (``result.sel``, ``result.attrs``), as when
+        ``flagflutter.sweep`` returned the Dataset itself; ``to_dict`` is the command's."""
+        if name.startswith("__") or name == "dataset":
+            raise AttributeError(name)
+        return getattr(self.dataset, name)
 
     def to_dict(self) -> dict[str, Any]:
         """Exactly what ``flagflutter sweep STUDY --out OUT --json`` prints."""
