@@ -56,4 +56,8 @@ def __getattr__(name: str) -> Any:
 
 
 def __dir__() -> list[str]:
-    return sorted(set(globals()) | set(__all__))
+    """The public names, the dunders and the subpackages imported so far."""
+    loaded = {n for n, v in globals().items()
+              if getattr(v, "__name__", "").startswith("flagflutter.") and n != "annotations"
+              and type(v).__name__ == "module"}
+    return sorted(set(__all__) | {n for n in globals() if n.startswith("__")} | loaded)
