@@ -14,7 +14,6 @@ import numpy as np
 import pytest
 from typer.testing import CliRunner
 
-import flagflutter
 from flagflutter.case import Case, case_with
 from flagflutter.cli import app
 from flagflutter.linear.natural_modes import run_modes
@@ -249,7 +248,10 @@ def test_cli_sweep_reports_bad_input_in_one_line(tmp_path):
 
 
 def test_public_export():
-    assert flagflutter.sweep is sweep
+    # the top-level API's sweep runs this one (and wraps its Dataset in a StudyResult)
+    import flagflutter.api
+
+    assert flagflutter.sweep is flagflutter.api.sweep
 
 
 def test_an_invalid_option_combination_is_a_failed_point_not_a_crash():
