@@ -198,20 +198,62 @@ def test_kelvin_shed_ring_takes_the_trailing_edge_ring_and_the_wake_convects() -
     assert np.ptp(state.wake_corners[..., 2]) > 0
 
 
+def _free_wake_run(eps: float, free: bool, track: bool = False):
+    """29 steps of a small oscillation; the lifts, the final state and, with ``track``, the
+    first-order free-wake displacement accumulated from the prescribed run's induced velocity."""
+    sheet = RingSheet3D(8, 0.15, 3, 10, 0.992, 0.3 / 8, 20.0, 1.2,
+                        wake=Wake3DOptions(free=free, core=0.002))
+    body, *_ = _moving_plate(sheet, 0.3, eps, 2 * math.pi * 15)
+    state = sheet.start(body(0.0))
+    lifts, drift = [], np.zeros(state.wake_corners.shape[:2])
+    for k in range(1, 30):
+        if track:
+            # where a corner of the free wake goes at first order: each step it moves by dt
+            # times the normal velocity the body's and the wake's rings induce at it
+            pts = state.wake_corners.reshape(-1, 3)
+            v = np.einsum("pkjd,kj->pd", ring_velocities(pts, state.body_corners), state.gamma)
+            v += np.einsum("pkjd,kj->pd", ring_velocities(pts, state.wake_corners,
+                                                          semi_infinite=True, core=0.002),
+                           state.wake_gamma)
+            w = v[:, 2].reshape(drift.shape)
+            drift = np.vstack([np.zeros((1, drift.shape[1])), drift[:-1] + sheet.dt * w[:-1]])
+        state, loads = sheet.step(state, body(k * sheet.dt))
+        lifts.append(loads.lift)
+    return np.array(lifts), state, drift
+
+
 def test_free_wake_equals_prescribed_at_small_amplitude() -> None:
-    lifts = []
-    for free in (False, True):
-        sheet = RingSheet3D(8, 0.15, 3, 10, 0.992, 0.3 / 8, 20.0, 1.2,
-                            wake=Wake3DOptions(free=free, core=0.002))
-        body, *_ = _moving_plate(sheet, 0.3, 1e-5, 2 * math.pi * 15)
-        state = sheet.start(body(0.0))
-        out = []
-        for k in range(1, 30):
-            state, loads = sheet.step(state, body(k * sheet.dt))
-            out.append(loads.lift)
-        lifts.append(np.array(out))
-    # the wake's self-induced displacement is O(eps): relative change of the lift O(eps)
-    assert np.max(np.abs(lifts[1] - lifts[0])) <= 1e-3 * np.max(np.abs(lifts[0]))
+    # Tip amplitude eps = 1e-5 m on a 0.3 m chord (eps / c = 3.3e-5). The free wake moves
+    # off the prescribed one by O(eps) in z only (a planar sheet induces no in-plane velocity
+    # at first order), and the normal velocity a planar sheet induces in its own plane is even
+    # in that displacement: the lift changes by O(eps^2) relative, measured 1.69e-10 at eps
+    # and 1.69e-8 at 10 eps. So the bound 1e-8 fails on any error of first order in the
+    # amplitude (the old bound, 1e-3, could not fail), and the factor 100 between the two
+    # amplitudes (within 2 %) shows the difference is this physical O(eps^2) effect, not
+    # round-off and not zero (a "free" wake that does not move would give 0).
+    rel = []
+    for eps in (1e-5, 1e-4):
+        prescribed, *_ = _free_wake_run(eps, free=False)
+        free, *_ = _free_wake_run(eps, free=True)
+        rel.append(np.max(np.abs(free - prescribed)) / np.max(np.abs(prescribed)))
+    assert rel[0] <= 1e-8
+    assert rel[1] / rel[0] == pytest.approx(100.0, rel=0.02)
+
+
+def test_free_wake_moves_with_the_induced_velocity() -> None:
+    # The shape of the free wake against its first-order prediction, built outside the
+    # march from the prescribed run: each corner moves by dt times the normal velocity induced
+    # there by the body's and the wake's rings (the ring kernel is checked against segment
+    # sums above). The displacement is of the plate's own size (1.4 eps); the two agree to
+    # 7.2e-9 of it (higher order in the amplitude, measured to scale as eps^2). A wake
+    # convected with the wrong sign, without the body's or the wake's induction, or with a
+    # wrong step would miss by order one: the bound is 1e-6.
+    eps = 1e-5
+    _, prescribed, drift = _free_wake_run(eps, free=False, track=True)
+    _, free, _ = _free_wake_run(eps, free=True)
+    moved = free.wake_corners[..., 2] - prescribed.wake_corners[..., 2]
+    assert np.max(np.abs(drift)) > eps
+    assert np.max(np.abs(moved - drift)) <= 1e-6 * np.max(np.abs(drift))
 
 
 def test_bad_input_names_the_field() -> None:

@@ -6,6 +6,7 @@ import math
 
 import numpy as np
 import pytest
+import scipy.linalg as sla
 
 from flagflutter.case import Case, case_with
 from flagflutter.errors import InputError
@@ -122,9 +123,33 @@ def test_tustin_structure_frequency_warping():
 
 
 def test_dense_growth_rate_is_max_over_spectrum(small):
-    g, s = dense_growth_rate(small.full(10.0))
-    assert g == pytest.approx(s.real)
-    assert g < 0  # well below flutter every mode is damped
+    # Against an independent spectrum: the QZ eigenvalues of the pencil (z L2 + L1) x = 0
+    # (scipy), not those of the transition matrix that dense_growth_rate uses. The two agree
+    # to the conditioning of the non-normal pencil: measured 1e-16 of the spectral radius in s
+    # (|s| up to 1.8e4 1/s from the wake's z near 0), checked to 1e-10 of it.
+    sysu = small.full(10.0)
+    g, s = dense_growth_rate(sysu)
+    l2, l1 = sysu.pencil()
+    z = sla.eigvals(-l1, l2)
+    z = z[np.isfinite(z) & (np.abs(z) > 0)]
+    s_qz = np.log(z) / sysu.dt
+    scale = np.max(np.abs(s_qz))
+    assert g == pytest.approx(np.max(s_qz.real), abs=1e-10 * scale)
+    # the returned eigenvalue attains it and is one of the pencil's: z = exp(s dt) makes
+    # z L2 + L1 singular (smallest singular value at round-off of the largest)
+    assert g == s.real
+    assert np.min(np.abs(s_qz - s)) <= 1e-10 * scale
+    sv = sla.svdvals(np.exp(s * sysu.dt) * l2 + l1)
+    assert sv[-1] <= 1e-10 * sv[0]
+    # every structural root found by Newton from the in-vacuo guesses is in that spectrum, at
+    # or below the maximum; well below flutter every mode is damped
+    z0 = in_vacuo_guesses(small.tensors.omega, small.case.plate.damping_ratio,
+                          small.time_scale, sysu.dt)
+    for root in (newton_root(sysu, zg) for zg in z0):
+        s_root = np.log(root.z) / sysu.dt
+        assert np.min(np.abs(s_qz - s_root)) <= 1e-10 * scale
+        assert s_root.real <= g + 1e-10 * scale
+    assert g < 0
 
 
 def test_bad_speed_and_rom_size_raise_input_errors(small):

@@ -51,10 +51,24 @@ def tensors() -> StructuralTensors:
 
 
 def test_literature_values_first_mode(tensors: StructuralTensors) -> None:
-    # Crespo da Silva & Glynn (1978) inextensible cantilever, first mode: curvature coefficient
-    # 40.4407 and inertia coefficient 4.59677 (unit-mean-square modes). Quoted to 6 digits.
-    assert tensors.stiffness[0, 0, 0, 0] == pytest.approx(40.4407, rel=2e-6)
-    assert tensors.inertia[0, 0, 0, 0] == pytest.approx(4.59677, rel=2e-6)
+    # Crespo da Silva & Glynn (1978), inextensible cantilever, first mode (unit-mean-square
+    # modes): curvature coefficient 40.44 and inertia coefficient 4.597, printed to four
+    # significant figures. Compared at that precision: within half a unit of the last digit.
+    assert abs(tensors.stiffness[0, 0, 0, 0] - 40.44) <= 0.005
+    assert abs(tensors.inertia[0, 0, 0, 0] - 4.597) <= 0.0005
+
+
+def test_first_mode_coefficients_regression_pin(tensors: StructuralTensors) -> None:
+    # Regression pin of our own computed values (not a literature value): 40.44066345 and
+    # 4.596772501, the same to 1e-15 for 1 to 8 modes. The literature's four figures cannot see
+    # a quadrature or normalisation error below 1e-4; the default rule is accurate to ~1e-13,
+    # so 1e-9 fails on any such change. An independent rule (REF_QUAD: other panels and
+    # order) must give the same numbers, so the pin is not an artefact of one rule.
+    assert tensors.stiffness[0, 0, 0, 0] == pytest.approx(40.44066345, rel=1e-9)
+    assert tensors.inertia[0, 0, 0, 0] == pytest.approx(4.596772501, rel=1e-9)
+    ref = assemble_tensors(1, REF_QUAD)
+    assert ref.stiffness[0, 0, 0, 0] == pytest.approx(tensors.stiffness[0, 0, 0, 0], rel=1e-11)
+    assert ref.inertia[0, 0, 0, 0] == pytest.approx(tensors.inertia[0, 0, 0, 0], rel=1e-11)
 
 
 def test_symmetries_and_read_only(tensors: StructuralTensors) -> None:
