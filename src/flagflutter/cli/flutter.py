@@ -29,7 +29,7 @@ from flagflutter.errors import InputError
 
 SaveOpt = Annotated[Path | None, no_default(
     "Write the damping and frequency of every branch against speed (paper Fig. 4) and the "
-    "flutter mode to .nc (NetCDF, needs xarray), or the branches to .csv."
+    "flutter mode to .nc (NetCDF), or the branches to .csv."
 )]
 AnimateOpt = Annotated[Path | None, no_default(
     "Animate the flutter mode (lco: the last two periods of the run) with its wake in 3D: "

@@ -26,7 +26,7 @@ from flagflutter.cli.common import (
 
 SweepDirection = choices("SweepDirection", "Order of a frequency sweep (``forced``).", "up", "down")
 SaveOpt = Annotated[Path | None, no_default(
-    "Write the swept curve and the last-second histories (.nc, needs xarray) or the swept curve "
+    "Write the swept curve and the last-second histories (.nc) or the swept curve "
     "(.csv)."
 )]
 
