@@ -21,7 +21,7 @@ import pytest
 from typer.testing import CliRunner
 
 from flagflutter.cli import app
-from flagflutter.cli.advice import lco_advice
+from flagflutter.cubic.advice import lco_advice
 
 ANALYSES = {
     "flagflutter.linear.flutter": ("run_flutter",),

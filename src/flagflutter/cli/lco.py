@@ -17,7 +17,6 @@ from typing import Annotated, Any
 import typer
 
 from flagflutter.case import Case
-from flagflutter.cli.advice import lco_advice
 from flagflutter.cli.common import (
     PLOT_SUFFIXES,
     SAVE_SUFFIXES,
@@ -212,8 +211,8 @@ def lco(
         say(f"lco sweep: case '{c.name}', {len(values)} speeds, {direction.value}")
         with running():
             results = lco_sweep(c, values, direction=direction.value, on_result=keep, **options)
-        _emit_sweep(results, as_json, lambda r: _with_advice(r, initial_amplitude), lambda r: r)
-        _say_advice([lco_advice(r, initial_amplitude) for r in results], as_json)
+        _emit_sweep(results, as_json, lambda r: r.to_dict(), lambda r: r)
+        _say_advice([r.advice for r in results], as_json)
         return
     check_output(save, "--save", SAVE_SUFFIXES)
     run_lco = function("flagflutter.cubic.lco", "run_lco")
@@ -223,19 +222,14 @@ def lco(
                          **options)
     save_result(save, result, lambda path: path.write_text(_history_csv(result)))
     if as_json:
-        print_json(_with_advice(result, initial_amplitude))
+        print_json(result.to_dict())
         for line in function(VIZ, "write_outputs")(result, c, animate, paraview, "lco"):
             say(line)
         return
     emit(result, as_json, f"lco of case '{c.name}'")
-    _say_advice([lco_advice(result, initial_amplitude)], as_json, stdout=True)
+    _say_advice([result.advice], as_json, stdout=True)
     for line in function(VIZ, "write_outputs")(result, c, animate, paraview, "lco"):
         say(line)
-
-
-def _with_advice(result: Any, initial_amplitude: float) -> dict:
-    """The paper model's JSON object plus ``advice`` (None when it needs none)."""
-    return {**result.to_dict(), "advice": lco_advice(result, initial_amplitude)}
 
 
 def _say_advice(advice: list[str | None], as_json: bool, stdout: bool = False) -> None:

@@ -19,6 +19,7 @@ from numpy.typing import NDArray
 
 from flagflutter import post
 from flagflutter.case import Case
+from flagflutter.cubic.advice import lco_advice
 from flagflutter.cubic.march import MarchResult, march
 from flagflutter.errors import InputError
 from flagflutter.linear.flutter import FlutterResult, run_flutter
@@ -62,6 +63,11 @@ class LcoResult:
         {"time_s", "tip_w_over_l", "cause"} if the march stopped.
     direction : str or None
         "up" or "down" within a sweep.
+    initial_amplitude : float or None
+        Trailing-edge w/L of the start, None when the run continued from a given state.
+    advice : str or None
+        Why a run that gave no limit cycle did not, and what to run instead
+        (:func:`flagflutter.cubic.advice.lco_advice`; None for "lco" and "decay").
     """
 
     speed_m_s: float
@@ -82,6 +88,12 @@ class LcoResult:
     history: MarchResult = field(repr=False)
     divergence: dict | None = None
     direction: str | None = None
+    initial_amplitude: float | None = None
+
+    @property
+    def advice(self) -> str | None:
+        """Why the run gave no limit cycle and what to run instead (None if it gave one)."""
+        return lco_advice(self, self.initial_amplitude)
 
     def to_dict(self) -> dict:
         """The JSON of ``flagflutter lco``."""
@@ -103,10 +115,11 @@ class LcoResult:
         }
         if self.direction is not None:
             out["direction"] = self.direction
+        out["advice"] = self.advice
         return out
 
     def to_dataset(self):
-        """Time history and chordwise r.m.s. as an xarray Dataset (needs xarray)."""
+        """Time history and chordwise r.m.s. as an xarray Dataset."""
         import xarray as xr
 
         h = self.history
@@ -264,6 +277,7 @@ def run_lco(
         chord_rms=chord,
         history=hist,
         divergence=None if hist.divergence is None else hist.divergence.to_dict(),
+        initial_amplitude=initial_amplitude if initial_state is None else None,
     )
 
 
