@@ -23,6 +23,16 @@ Hence (i) every Newton correction of the continuation must stay below a fraction
 ``WAKE_GAP`` of that spacing (else the substep is halved), and (ii) the roots at the first
 speed are checked by a homotopy in the aerodynamic coupling from the in-vacuo roots (where
 the wake roots sit on their poles and cannot capture a branch), under the same step control.
+
+Structural or wake root. Newton's correction alone cannot tell a branch from a wake root once
+the branch has to cross the wake's line (thousands of rows: the line lies right of a damped
+branch at low speed). The test is the structural share of the root (:func:`structural_share`),
+|u^H D2 v| / |u^H F'(z) v| with u, v the left and right null vectors of F(z): u^H F' v is the
+pencil's y^H L2 x, the structural term plus the aerodynamic states' part, so the share is
+about 1 for a branch and small for a wake root (there F' ~ R / (z - p)^2 beside its pole p;
+measured 0.004-0.07 against 0.87-1.0 at 4,000 rows). A continuation step that gives a root of
+share below ``SHARE_MIN`` (or below half the previous one) is refused; where a branch cannot be
+followed it is looked for again at each later speed (:mod:`.wake_branches`).
 """
 
 from __future__ import annotations
@@ -43,6 +53,15 @@ SystemAt = Callable[[float], DiscreteSystem]
 
 WAKE_GAP = 0.3  # largest Newton correction of a continuation step, in wake-root spacings
 NEUTRAL = 1e-9  # |ln z| below which a dense eigenvalue is neutral to round-off
+# Structural share below which a continued root is taken for a wake root (a step is also
+# refused where the share falls below half its previous value). Measured: 2D, 20 elements,
+# 4,000 rows, 8 m/s: branches 0.87-1.05, wake roots 0.004-0.07; the paper case (60 rows),
+# branch 1 near 80 m/s: down to 0.18 (strong aerodynamic damping, a branch all the same).
+SHARE_MIN = 0.1
+# Share at least this for a root found by search (wake_branches.search_root): an isolated
+# root of the structure, not a hybrid beside the wake's line (0.17-0.44 at 1,000 rows).
+SHARE_FOUND = 0.5
+WAKE_REASONS = ("a branch became a wake root", "a branch jumped among the wake's roots")
 
 
 @dataclass(frozen=True)
@@ -123,6 +142,27 @@ def newton_root(
                 return BranchRoot(z=z, s=complex(np.log(z) / system.dt), theta=theta,
                                   iterations=it)
     raise RuntimeError(f"Newton on det F(z) did not converge from z0 = {z0}")
+
+
+def structural_share(system, z: complex) -> float:
+    """Structural share |u^H D2 v| / |u^H F'(z) v| of the root z of det F (see the module text).
+
+    About 1 for a structural branch (exactly 1 without aerodynamics), small for a wake root
+    beside its pole. NaN if F(z) cannot be evaluated or decomposed.
+    """
+    with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+        f, df = system.structural_matrix_and_derivative(complex(z))
+        if not (np.all(np.isfinite(f)) and np.all(np.isfinite(df))):
+            return math.nan
+        try:
+            u, _, vh = np.linalg.svd(f)
+        except np.linalg.LinAlgError:
+            return math.nan
+        left, right = u[:, -1], np.conj(vh[-1])
+        den = abs(np.conj(left) @ df @ right)
+        if den == 0.0:
+            return math.nan
+        return float(abs(np.conj(left) @ system.d2 @ right) / den)
 
 
 def in_vacuo_guesses(omega: NDArray, zeta: float, time_scale: float, dt: float) -> NDArray:
@@ -209,43 +249,60 @@ class _Coupling:
 
 
 def _step_roots(sysu, pred: NDArray, prev: NDArray, tol: float, rel_step: float,
-                gap: float) -> tuple[list[BranchRoot] | None, str, tuple[int, ...]]:
-    """Newton from the predicted s of each branch; (roots, "", ()) if the step is acceptable.
+                gap: float, prev_share: NDArray | None = None
+                ) -> tuple[list[BranchRoot] | None, str, tuple[int, ...], NDArray | None]:
+    """Newton from the predicted s of each branch; (roots, "", (), shares) if acceptable.
 
     A step is refused when Newton fails, when two branches meet, when a branch moves by more
     than ``rel_step`` of its size, or when Newton's correction from the predictor exceeds
-    ``WAKE_GAP`` of the wake-root spacing ``gap`` (it may have landed on a neighbouring root).
+    ``WAKE_GAP`` of the wake-root spacing ``gap`` (it may have landed on a neighbouring root),
+    or, with a wake (finite ``gap``), when a root's structural share falls below ``SHARE_MIN``
+    or below half of ``prev_share`` (the branch became a wake root).
     """
     cand = []
     for j, p in enumerate(pred):
         try:
             cand.append(_upper(newton_root(sysu, np.exp(p * sysu.dt), tol=tol)))
         except RuntimeError as exc:
-            return None, f"Newton failed ({exc})", (j,)
+            return None, f"Newton failed ({exc})", (j,), None
     s_new = np.array([r.s for r in cand])
     pair = _met(s_new)
     if pair is not None:
-        return None, "two branches met", pair
+        return None, "two branches met", pair, None
     moved = np.abs(s_new - prev) > rel_step * np.maximum(np.abs(prev), 1e-12)
     if moved.any():
-        return None, "a branch moved too far", tuple(int(j) for j in np.nonzero(moved)[0])
+        return None, "a branch moved too far", tuple(
+            int(j) for j in np.nonzero(moved)[0]), None
     jump = np.abs(s_new - pred) > WAKE_GAP * gap
     if jump.any():
         return None, "a branch jumped among the wake's roots", tuple(
-            int(j) for j in np.nonzero(jump)[0])
-    return cand, "", ()
+            int(j) for j in np.nonzero(jump)[0]), None
+    if math.isfinite(gap):
+        share = np.array([structural_share(sysu, r.z) for r in cand])
+        floor = SHARE_MIN if prev_share is None else np.maximum(SHARE_MIN, 0.5 * prev_share)
+        weak = ~(share >= floor)
+        if weak.any():
+            return None, "a branch became a wake root (structural share " + ", ".join(
+                f"{share[j]:.3g}" for j in np.nonzero(weak)[0]) + ")", tuple(
+                int(j) for j in np.nonzero(weak)[0]), None
+        return cand, "", (), share
+    return cand, "", (), None
 
 
 def _continue(family, hist_p: list[float], hist_s: list[NDArray], target: float, h: float,
               *, tol: float, rel_step: float, max_halvings: int, wake_rows: int | None,
-              lenient: bool) -> tuple[list[BranchRoot] | None, float, TrackLoss | None]:
+              lenient: bool, share_hist: list | None = None
+              ) -> tuple[list[BranchRoot] | None, float, TrackLoss | None]:
     """Continue the roots from ``hist_p[-1]`` to ``target`` with substeps (histories extended).
 
     Returns (roots at target or None, last step, loss or None). With ``lenient`` a step that
     only moves a branch too far is accepted after ``max_halvings`` (a pair meeting the real
-    axis moves like a square root); a meeting, a failed Newton or a jump among wake roots
-    never is.
+    axis moves like a square root); a meeting, a failed Newton, a jump among wake roots or a
+    root that is a wake root by its structural share never is. ``share_hist`` (optional)
+    receives the structural shares of the accepted steps (its last entry, if any, is the
+    reference of the next step's share test).
     """
+    share_hist = [] if share_hist is None else share_hist
     p = hist_p[-1]
     halvings = 0
     row = None
@@ -259,7 +316,9 @@ def _continue(family, hist_p: list[float], hist_s: list[NDArray], target: float,
             pred = hist_s[-1]
         sysu = family(p_new)
         gap = wake_spacing(wake_rows, sysu.dt)
-        cand, why, who = _step_roots(sysu, pred, hist_s[-1], tol, rel_step, gap)
+        prev_share = share_hist[-1] if share_hist else None
+        cand, why, who, share = _step_roots(sysu, pred, hist_s[-1], tol, rel_step, gap,
+                                            prev_share)
         if cand is None:
             halvings += 1
             if halvings <= max_halvings:
@@ -268,6 +327,14 @@ def _continue(family, hist_p: list[float], hist_s: list[NDArray], target: float,
             if not (lenient and why == "a branch moved too far"):
                 return None, step, TrackLoss(p, p_new, who, why)
             cand = [_upper(newton_root(sysu, np.exp(q * sysu.dt), tol=tol)) for q in pred]
+            if math.isfinite(gap):
+                share = np.array([structural_share(sysu, r.z) for r in cand])
+                weak = ~(share >= SHARE_MIN)
+                if weak.any():
+                    return None, step, TrackLoss(p, p_new, tuple(
+                        int(j) for j in np.nonzero(weak)[0]), "a branch became a wake root")
+        if share is not None:
+            share_hist.append(share)
         halvings = max(halvings - 1, 0)
         h = 2.0 * step  # let the substep grow back after a hard spot
         p = p_new
@@ -292,10 +359,12 @@ def start_roots(
 
     Returns
     -------
-    roots : list of BranchRoot
-        Upper half-plane.
+    roots : list of BranchRoot (or None)
+        Upper half-plane. With a wake, a branch whose homotopy fails, or whose root is a wake
+        root by its structural share, is None (not found at this speed).
     loss : TrackLoss or None
-        If the homotopy could not be completed (then ``roots`` are the direct ones).
+        If the homotopy could not be completed (then, without a wake, ``roots`` are the
+        direct ones).
     """
     guesses = np.asarray(z_guess, dtype=complex)
     direct: list[BranchRoot | None] = []
@@ -315,15 +384,28 @@ def start_roots(
     row, _, loss = _continue(lambda lam: _Coupling(system, lam), hist_p, hist_s, 1.0, 0.125,
                              tol=tol, rel_step=rel_step, max_halvings=max_halvings,
                              wake_rows=wake_rows, lenient=True)
+    if row is None and math.isfinite(spread):
+        # one branch lost in the wake's roots: the others on their own (the lost one None)
+        row = []
+        for g in guesses:
+            r0 = _upper(newton_root(_Coupling(system, 0.0), g, tol=tol))
+            one, _, _ = _continue(lambda lam: _Coupling(system, lam), [0.0],
+                                  [np.array([r0.s])], 1.0, 0.125, tol=tol, rel_step=rel_step,
+                                  max_halvings=max_halvings, wake_rows=wake_rows,
+                                  lenient=True)
+            row.append(None if one is None else one[0])
     if row is None:
         if all(r is not None for r in direct):
             return direct, loss
         return [], loss
-    out = []
+    out: list[BranchRoot | None] = []
     for d, h in zip(direct, row, strict=True):
-        same = d is not None and abs(d.s - h.s) <= 1e-8 * abs(h.s)
+        same = d is not None and h is not None and abs(d.s - h.s) <= 1e-8 * abs(h.s)
         out.append(d if same else h)
-    return out, None
+    # a root that is a wake root by its structural share is no branch (None: searched later)
+    out = [r if r is not None and structural_share(system, r.z) >= SHARE_MIN else None
+           for r in out]
+    return out, (loss if any(r is None for r in out) else None)
 
 
 def track_branches(
@@ -337,6 +419,7 @@ def track_branches(
     progress: Callable[[int, int], None] | None = None,
     wake_rows: int | None = None,
     losses: list[TrackLoss] | None = None,
+    linked: list | None = None,
 ) -> tuple[NDArray[np.complex128], list[list[BranchRoot]]]:
     """Follow structural branches over increasing speeds, with step control.
 
@@ -348,7 +431,10 @@ def track_branches(
     kept in the upper half-plane. Where a complex pair meets the real axis the roots move like
     a square root of the speed; after ``max_halvings`` refinements a step is accepted if only
     the move is large. Otherwise the tracking stops, the remaining rows are NaN and the
-    reason is appended to ``losses`` (the caller reports it).
+    reason is appended to ``losses`` (the caller reports it). With a wake (``wake_rows``) the
+    branches then go on one by one, a lost one searched for again at each later speed
+    (:func:`flagflutter.linear.wake_branches.continue_each`; NaN where it is not found), and
+    so does a branch whose start root is a wake root.
 
     Parameters
     ----------
@@ -368,7 +454,10 @@ def track_branches(
     wake_rows : int, optional
         Rows of the lattice's wake (None for a model without one, the ROM).
     losses : list, optional
-        Receives a :class:`TrackLoss` if the tracking stops.
+        Receives a :class:`TrackLoss` if the tracking stops (per branch with a wake).
+    linked : list, optional
+        Receives a bool array (k, b): True where branch j at speed i is the continuation of
+        its root at speed i - 1 (False where it was found by search or not found).
 
     Returns
     -------
@@ -383,33 +472,67 @@ def track_branches(
         If the roots at ``speeds[0]`` cannot be found.
     """
     speeds = np.asarray(speeds, dtype=float)
+    losses = [] if losses is None else losses
     sys0 = system_at(float(speeds[0]))
     row, loss = start_roots(sys0, z_start, tol=tol, wake_rows=wake_rows)
     if not row:
         raise RuntimeError(f"the in-vacuo roots could not be continued to the coupled ones "
                            f"({loss.reason} at coupling {loss.parameter:.3g})")
-    s_prev = np.array([r.s for r in row])
-    hist_u, hist_s = [float(speeds[0])], [s_prev]
     s_out = np.zeros((len(speeds), len(row)), dtype=complex)
-    s_out[0] = s_prev
-    roots: list[list[BranchRoot]] = [row]
-    if progress is not None:
-        progress(1, len(speeds))
-    for i in range(1, len(speeds)):
-        h = float(speeds[i]) - hist_u[-1]
-        new, h, loss = _continue(system_at, hist_u, hist_s, float(speeds[i]), h, tol=tol,
-                                 rel_step=rel_step, max_halvings=max_halvings,
-                                 wake_rows=wake_rows, lenient=True)
-        if new is None:
-            s_out[i:] = np.nan
-            if losses is not None:
-                losses.append(loss)
-            break
-        s_out[i] = hist_s[-1]
-        row = new
-        roots.append(row)
+    link = np.zeros((len(speeds), len(row)), dtype=bool)
+    link[0] = [r is not None for r in row]
+    s_out[0] = [r.s if r is not None else complex(np.nan, np.nan) for r in row]
+    roots: list[list[BranchRoot | None]] = [row]
+    per_branch = wake_rows and any(r is None for r in row)
+    if per_branch and loss is not None:
+        losses.append(TrackLoss(float(speeds[0]), float(speeds[0]), tuple(
+            j for j, r in enumerate(row) if r is None), f"{loss.reason} (start roots)"))
+    start = 1
+    if not per_branch:
+        hist_u, hist_s = [float(speeds[0])], [s_out[0].copy()]
         if progress is not None:
-            progress(i + 1, len(speeds))
+            progress(1, len(speeds))
+        for i in range(1, len(speeds)):
+            h = float(speeds[i]) - hist_u[-1]
+            new, h, loss = _continue(system_at, hist_u, hist_s, float(speeds[i]), h, tol=tol,
+                                     rel_step=rel_step, max_halvings=max_halvings,
+                                     wake_rows=wake_rows, lenient=True)
+            if new is None:
+                s_out[i:] = np.nan
+                losses.append(loss)
+                # a branch lost among the wake's roots goes on alone; other losses (two
+                # branches met: a coalescence) stop the tracking as before
+                per_branch = bool(wake_rows) and loss.reason.startswith(WAKE_REASONS)
+                start = i
+                break
+            s_out[i] = hist_s[-1]
+            link[i] = True
+            roots.append(new)
+            if progress is not None:
+                progress(i + 1, len(speeds))
+    if per_branch:  # a long wake: the branches on their own from where the joint track ended
+        from flagflutter.linear.wake_branches import (
+            continue_each,
+            frequency_windows,
+            search_root,
+        )
+
+        s_vac = np.log(np.asarray(z_start, dtype=complex)) / sys0.dt
+        windows = frequency_windows(s_vac)
+        if start == 1:  # start roots that are wake roots: search their windows at speeds[0]
+            for j, r in enumerate(row):
+                if r is None:
+                    r = search_root(sys0, windows[j], tol=tol)
+                    row[j] = r
+                    if r is not None:
+                        s_out[0, j] = r.s
+            if progress is not None:
+                progress(1, len(speeds))
+        continue_each(system_at, speeds, start, s_out, link, roots, windows,
+                      tol=tol, rel_step=rel_step, max_halvings=max_halvings,
+                      wake_rows=wake_rows, losses=losses, progress=progress)
+    if linked is not None:
+        linked.append(link)
     return s_out, roots
 
 

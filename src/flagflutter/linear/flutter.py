@@ -255,9 +255,10 @@ def run_flutter(
     )
     wake_rows = model.lattice.wake_rows if aero == "full" else None
     losses: list[TrackLoss] = []
+    linked_out: list = []
     try:
         s_hist, _ = track_branches(system_at, speeds, z0, progress=progress,
-                                   wake_rows=wake_rows, losses=losses)
+                                   wake_rows=wake_rows, losses=losses, linked=linked_out)
     except RuntimeError as exc:
         w_max = float(model.tensors.omega.max() / model.time_scale)
         w_dt = w_max * sys0.dt
@@ -271,8 +272,14 @@ def run_flutter(
     aero_states = model.lattice.n_gamma if aero == "full" else rom_used
     notes: list[str] = []
     tracked = np.all(np.isfinite(s_hist), axis=1)
+    linked = linked_out[0]
     loss = losses[0] if losses else None
-    if not tracked.all():
+    found_rows = np.isfinite(s_hist)
+    per_branch = bool(wake_rows) and not tracked.all() and found_rows[-1].any()
+    stop = float(speeds[np.argmin(tracked)])
+    if per_branch:  # branches followed one by one among the wake's roots (eigen.py)
+        notes.extend(_branch_notes(s_hist, speeds, losses))
+    elif not tracked.all():
         stop = float(speeds[np.argmin(tracked)])
         notes.append(
             f"eigenvalue tracking stopped below {stop:g} m/s: {_loss_text(loss)}; results "
@@ -286,8 +293,11 @@ def run_flutter(
                 f"omega dt = {w_dt:.2f} rad (> 1; aliasing beyond pi): raise speed_range's low "
                 "end, use fewer model.modes or a finer lattice.chordwise"
             )
-    growth = np.where(tracked, s_hist.real.max(axis=1, initial=-np.inf, where=tracked[:, None]),
-                      -np.inf)
+    if per_branch:
+        growth = s_hist.real.max(axis=1, initial=-np.inf, where=found_rows)
+    else:
+        growth = np.where(tracked, s_hist.real.max(axis=1, initial=-np.inf,
+                                                   where=tracked[:, None]), -np.inf)
     unstable = np.nonzero(growth > 0.0)[0]
     common = dict(
         speeds=speeds,
@@ -375,9 +385,22 @@ def run_flutter(
             f"speed_range: the system is already unstable at speed_min = {speeds[0]:g} m/s; "
             "lower it"
         )
-    branch = int(np.argmax(s_hist[i].real))
+    branch = int(np.argmax(np.where(found_rows[i], s_hist[i].real, -np.inf)))
     u_lo, u_hi = float(speeds[i - 1]), float(speeds[i])
     s_lo, s_hi = s_hist[i - 1, branch], s_hist[i, branch]
+    if not (linked[i, branch] and np.isfinite(s_lo)):
+        # found by search at u_hi (not the continuation of the root at u_lo): bracket the
+        # crossing on this root by continuing it back in speed
+        from flagflutter.linear.wake_branches import bracket_back
+
+        got = bracket_back(system_at, u_lo, u_hi, complex(s_hi), wake_rows=wake_rows)
+        if got is None:
+            raise InputError(
+                f"speed_range: the branch of mode {branch + 1} is unstable at {u_hi:g} m/s "
+                f"but could not be followed back to a stable root above {u_lo:g} m/s (the "
+                "wake's roots crowd it); try a finer tracking grid (more points) or fewer "
+                "lattice.wake_rows", field="speed_range")
+        u_lo, s_lo, u_hi, s_hi = got
 
     def guess(u: float) -> complex:
         w = (u - u_lo) / (u_hi - u_lo)
@@ -395,6 +418,24 @@ def run_flutter(
             f"{u_hi:g} m/s could not be refined ({exc}); try --speed-min/--speed-max closer "
             "around it (a finer tracking grid)", field="speed_range") from None
     return result(u_f, root, branch)
+
+
+def _branch_notes(s_hist, speeds, losses: list[TrackLoss]) -> list[str]:
+    """Where each branch had no structural root of its own (it was among the wake's roots)."""
+    out = []
+    for j in range(s_hist.shape[1]):
+        gone = ~np.isfinite(s_hist[:, j])
+        if not gone.any():
+            continue
+        us = speeds[gone]
+        why = next((ls.reason for ls in losses if j in ls.branches), "not found")
+        out.append(
+            f"branch of mode {j + 1}: no root of its own at {len(us)} of {len(speeds)} "
+            f"speeds ({us.min():g}-{us.max():g} m/s; {why}): its structural content is "
+            "shared among the wake's roots there (heavily damped), searched for again at "
+            "each speed"
+        )
+    return out
 
 
 def _loss_text(loss: TrackLoss | None) -> str:
