@@ -3,28 +3,35 @@
 A wake of W rows adds W roots of det F(z) spaced 2 pi U / (W dx) in Im s; with hundreds to
 thousands of rows they are finer than the branches' damping and their move between speeds,
 and the tracking used to hand a branch over to a wake root ("no flutter" at 960 rows in 2D,
-issue 16). Coarse lattice (20 elements, 3 strips, 3 modes), 11 speeds around the known flutter
-speed. The dense verification is switched off (``DENSE_CHECK_MAX = 0``): it is a check, not
-part of the answer, and at 1,000 rows it costs more than the whole tracking; without it a lost
-track cannot be rescued by the dense fallback, so a lost track fails the test.
+issue 16; at 4,000 rows the wake's line lies right of the flutter branch at the start speed and
+the branch has no root of its own until it comes out of it). Coarse lattice (20 elements, 3
+strips, 3 modes), 11 speeds around the known flutter speed. The dense verification is
+switched off (``DENSE_CHECK_MAX = 0``): it is a check, not part of the answer, and at 1,000
+rows it costs more than the whole tracking; without it a lost track cannot be rescued by the
+dense fallback, so a lost track fails the test.
 """
 
 from __future__ import annotations
 
+import numpy as np
 import pytest
 
 import flagflutter.linear.flutter as flutter_module
 from flagflutter.case import Case, case_with
+from flagflutter.linear.eigen import SHARE_FOUND, newton_root, structural_share
+from flagflutter.linear.factored import factored_system
 from flagflutter.linear.flutter import run_flutter
+from flagflutter.linear.system import build_model
 
 RANGE = {"2d": (8.0, 18.0), "3d": (20.0, 35.0)}
 # U_f at 240 rows, relaxation 0.992 (measured: 2D 15.4929 m/s, 3D 27.8936 m/s)
 REFERENCE = {"2d": 15.4929, "3d": 27.8936}
-# Measured spread over W = 60-1000 and relaxation 0.992/1.0: 2D 15.493-15.576 m/s (0.5 %, the
-# 60-row wake, 1.1 m, is 3 chords: its end still pulls), 3D 27.8936-27.8959 m/s (0.01 %: the
-# finite span's trailing vortices make the far wake's downwash fall off faster). 1 % (2D) and
-# 0.1 % (3D) hold that spread with margin; a branch handed to a wake root gives no flutter or
-# a different branch (2D 13 -> none, issue 16), far outside.
+# Measured spread over W = 60-4000 and relaxation 0.992/1.0: 2D 15.493-15.576 m/s (0.5 %, the
+# 60-row wake, 1.1 m, is 3 chords: its end still pulls; 240-4000 rows: 15.4929-15.4985), 3D
+# 27.8936-27.8959 m/s (0.01 %: the finite span's trailing vortices make the far wake's
+# downwash fall off faster). 1 % (2D) and 0.1 % (3D) hold that spread with margin; a branch
+# handed to a wake root gives no flutter or a different branch (2D 13 -> none, issue 16), far
+# outside.
 TOL = {"2d": 0.01, "3d": 0.001}
 
 
@@ -36,7 +43,8 @@ def _case(aero: str, rows: int, relaxation: float) -> Case:
 
 def _check(aero: str, rows: int, relaxation: float, monkeypatch) -> None:
     monkeypatch.setattr(flutter_module, "DENSE_CHECK_MAX", 0)
-    r = run_flutter(_case(aero, rows, relaxation), speed_range=RANGE[aero], points=11)
+    case = _case(aero, rows, relaxation)
+    r = run_flutter(case, speed_range=RANGE[aero], points=11)
     assert r.flutter_speed_m_s is not None, r.notes  # never "no flutter" where there is
     assert abs(r.flutter_speed_m_s - REFERENCE[aero]) <= TOL[aero] * REFERENCE[aero]
     # a structural branch, not a neutral wake mode: the tracked second bending branch
@@ -45,6 +53,12 @@ def _check(aero: str, rows: int, relaxation: float, monkeypatch) -> None:
     f1, f2 = r.natural_frequencies_hz[:2]
     assert f1 < r.flutter_frequency_hz < f2
     assert not any("stopped" in n for n in r.notes)
+    # ... and its root is the plate's: structural share (about 1 for a branch, 0.004-0.07 for
+    # a wake root at 4,000 rows; eigen.structural_share) above the search's threshold, 0.5
+    sysf = factored_system(build_model(case), r.flutter_speed_m_s)
+    root = newton_root(sysf, np.exp(2j * np.pi * r.flutter_frequency_hz * sysf.dt))
+    assert abs(root.s.imag / (2 * np.pi) - r.flutter_frequency_hz) < 1e-6 * f2
+    assert structural_share(sysf, root.z) >= SHARE_FOUND
 
 
 FAST_CASES = [(a, w, rel) for a in ("2d", "3d") for w in (60, 240, 1000) for rel in (0.992, 1.0)]
@@ -56,11 +70,10 @@ def test_flutter_speed_converges_with_wake_length(aero, rows, relaxation, monkey
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(reason="open (issue 16): at 4,000 rows the wake's root line, Re s ~ "
-                   "ln|c| U / (W dx), lies to the right of the damped branches at the start "
-                   "speed; the flutter branch must cross it and is handed to a wake root",
-                   strict=False)
 @pytest.mark.parametrize(("aero", "relaxation"), [("2d", 0.992), ("2d", 1.0), ("3d", 0.992),
                                                   ("3d", 1.0)])
 def test_flutter_speed_at_4000_wake_rows(aero, relaxation, monkeypatch):
+    """4,000 rows: at the start speed the wake's line lies right of the flutter branch (2D:
+    Re s ~ -1 against -2.4 1/s at 8 m/s), the branch has no root of its own until it comes out
+    of it and is found by search (wake_branches.py). Slow: 20-40 s each."""
     _check(aero, 4000, relaxation, monkeypatch)

@@ -165,6 +165,15 @@ def structural_share(system, z: complex) -> float:
         return float(abs(np.conj(left) @ system.d2 @ right) / den)
 
 
+def share_floor(s: NDArray, gap: float) -> NDArray:
+    """Least structural share of a branch's root: ``SHARE_FOUND`` where the root's damping
+    |Re s| exceeds the wake-root spacing ``gap`` (its width then covers several wake roots,
+    which share its structural content: a root of share below that is a hybrid, not the
+    branch), else ``SHARE_MIN``."""
+    s = np.asarray(s)
+    return np.where(np.abs(s.real) > gap, SHARE_FOUND, SHARE_MIN)
+
+
 def in_vacuo_guesses(omega: NDArray, zeta: float, time_scale: float, dt: float) -> NDArray:
     """Discrete-time (Tustin) eigenvalues of the damped structure alone, upper half-plane.
 
@@ -279,11 +288,13 @@ def _step_roots(sysu, pred: NDArray, prev: NDArray, tol: float, rel_step: float,
             int(j) for j in np.nonzero(jump)[0]), None
     if math.isfinite(gap):
         share = np.array([structural_share(sysu, r.z) for r in cand])
-        floor = SHARE_MIN if prev_share is None else np.maximum(SHARE_MIN, 0.5 * prev_share)
+        floor = share_floor(s_new, gap)
+        if prev_share is not None:
+            floor = np.maximum(floor, 0.5 * prev_share)
         weak = ~(share >= floor)
         if weak.any():
             return None, "a branch became a wake root (structural share " + ", ".join(
-                f"{share[j]:.3g}" for j in np.nonzero(weak)[0]) + ")", tuple(
+                f"{share[j]:.3f}" for j in np.nonzero(weak)[0]) + ")", tuple(
                 int(j) for j in np.nonzero(weak)[0]), None
         return cand, "", (), share
     return cand, "", (), None
@@ -329,7 +340,7 @@ def _continue(family, hist_p: list[float], hist_s: list[NDArray], target: float,
             cand = [_upper(newton_root(sysu, np.exp(q * sysu.dt), tol=tol)) for q in pred]
             if math.isfinite(gap):
                 share = np.array([structural_share(sysu, r.z) for r in cand])
-                weak = ~(share >= SHARE_MIN)
+                weak = ~(share >= share_floor(np.array([r.s for r in cand]), gap))
                 if weak.any():
                     return None, step, TrackLoss(p, p_new, tuple(
                         int(j) for j in np.nonzero(weak)[0]), "a branch became a wake root")
@@ -403,8 +414,8 @@ def start_roots(
         same = d is not None and h is not None and abs(d.s - h.s) <= 1e-8 * abs(h.s)
         out.append(d if same else h)
     # a root that is a wake root by its structural share is no branch (None: searched later)
-    out = [r if r is not None and structural_share(system, r.z) >= SHARE_MIN else None
-           for r in out]
+    out = [r if r is not None and structural_share(system, r.z) >= share_floor(r.s, spread)
+           else None for r in out]
     return out, (loss if any(r is None for r in out) else None)
 
 

@@ -24,11 +24,13 @@ from flagflutter.case import Case
 from flagflutter.errors import InputError
 from flagflutter.linear.eigen import (
     NEUTRAL,
+    SHARE_FOUND,
+    SHARE_MIN,
     BranchRoot,
     TrackLoss,
-    dense_growth_rate,
     in_vacuo_guesses,
     newton_root,
+    structural_share,
     track_branches,
 )
 from flagflutter.linear.factored import factored_system
@@ -363,8 +365,11 @@ def run_flutter(
                 return result(u_f, root, None)
             notes.append(f"dense eigenvalues of the whole pencil from {stop:g} m/s on: no "
                          "unstable mode")
-        elif not tracked.all():
+        elif not tracked.all() and not per_branch:
             raise InputError(_lost_message(loss, speeds, model, wake_rows), field="speed_range")
+        # (one by one among the wake's roots, a branch without a root of its own was searched
+        # for at each speed: no root of share >= SHARE_FOUND in its window, up to Re s =
+        # w / 4, i.e. none unstable there)
         top = speeds[-1]
         notes.append(f"no flutter between {speeds[0]:g} and {top:g} m/s")
         return FlutterResult(
@@ -428,12 +433,13 @@ def _branch_notes(s_hist, speeds, losses: list[TrackLoss]) -> list[str]:
         if not gone.any():
             continue
         us = speeds[gone]
-        why = next((ls.reason for ls in losses if j in ls.branches), "not found")
+        why = [ls.reason for ls in losses if j in ls.branches]
+        why = f"; last lost: {why[-1]}" if why else ""
         out.append(
             f"branch of mode {j + 1}: no root of its own at {len(us)} of {len(speeds)} "
-            f"speeds ({us.min():g}-{us.max():g} m/s; {why}): its structural content is "
-            "shared among the wake's roots there (heavily damped), searched for again at "
-            "each speed"
+            f"speeds ({us.min():g}-{us.max():g} m/s{why}): no root of structural share >= "
+            f"{SHARE_FOUND:g} in its frequency window there, its structural content is shared "
+            "among the wake's roots (damped like them); not plotted there"
         )
     return out
 
@@ -460,16 +466,39 @@ def _lost_message(loss: TrackLoss | None, speeds, model: AeroelasticModel,
             f"flutter speed (a finer tracking grid){wake}")
 
 
+def _plate_oscillation(system, s_all: NDArray, z_all: NDArray, dt: float) -> int | None:
+    """Index of the eigenvalue of largest Re s that is an oscillation of the plate, or None.
+
+    Left out: eigenvalues neutral to round-off (|Re s| dt < ``NEUTRAL``, e.g. the wake's
+    conserved circulation z = 1), real ones and the lower half-plane (frequency not above
+    zero: Im s dt < ``NEUTRAL``), and wake roots (structural share of the root of det F,
+    evaluated on ``system``, below ``SHARE_MIN``).
+    """
+    ok = (np.isfinite(s_all) & (np.abs(s_all.real) * dt >= NEUTRAL)
+          & (s_all.imag * dt >= NEUTRAL))
+    for k in np.argsort(np.where(ok, -s_all.real, np.inf)):
+        if not ok[k]:
+            return None
+        share = structural_share(system, complex(z_all[k]))
+        if share >= SHARE_MIN:
+            return int(k)
+    return None
+
+
 def _dense_continuation(model: AeroelasticModel, aero: str, rom_modes: int, speeds, start: int,
                         system_at, tolerance: float):
-    """First crossing of max Re(s) over all eigenvalues of the pencil, from ``speeds[start-1]``.
+    """First crossing of Re s of the plate's least stable oscillation among all eigenvalues of
+    the pencil (:func:`_plate_oscillation`), from ``speeds[start-1]``.
 
     Returns (U_f, root of F(z) at U_f) or None if every speed of the grid is stable.
     """
 
     def growth(u: float) -> float:
-        return dense_growth_rate(_dense_system(model, u, aero, rom_modes),
-                                 exclude_neutral=True)[0]
+        sys_d = _dense_system(model, u, aero, rom_modes)
+        z = sys_d.eigenvalues()
+        s_all = sys_d.continuous(z)
+        k = _plate_oscillation(system_at(u), s_all, z, sys_d.dt)
+        return -1e12 if k is None else float(s_all[k].real)  # finite for Brent
 
     lo = max(start - 1, 0)
     g_prev = growth(float(speeds[lo]))
@@ -483,10 +512,13 @@ def _dense_continuation(model: AeroelasticModel, aero: str, rom_modes: int, spee
             sys_f = _dense_system(model, u_f, aero, rom_modes)
             z, vec = sys_f.eigenvalues(vectors=True)
             s_all = sys_f.continuous(z)
-            live = np.isfinite(s_all) & (np.abs(s_all.real) * sys_f.dt >= NEUTRAL)
-            k = int(np.argmax(np.where(live, s_all.real, -np.inf)))
+            k = _plate_oscillation(system_at(u_f), s_all, z, sys_f.dt)
+            if k is None:
+                return None
             try:
                 root = newton_root(system_at(u_f), complex(z[k]))
+                if abs(root.s - s_all[k]) > 1e-6 * abs(s_all[k]):
+                    raise RuntimeError("Newton left the dense eigenvalue")
             except RuntimeError:  # the dense eigenpair itself (its structural part)
                 theta = vec[sys_f.n_aero:, k]
                 root = BranchRoot(z=complex(z[k]), s=complex(s_all[k]),
