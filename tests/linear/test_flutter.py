@@ -195,3 +195,36 @@ def test_coarsely_sampled_first_speed_starts_by_coupling_homotopy():
     high = run_flutter(case, speed_range=(8.0, 100.0))
     assert abs(low.flutter_speed_m_s - high.flutter_speed_m_s) < 2e-3
     assert low.flutter_frequency_hz > 1.0
+
+
+def test_dense_fallback_takes_an_oscillation_of_the_plate_not_the_neutral_wake_mode():
+    """Relaxation 1 keeps the wake's total circulation: the pencil has the eigenvalue z = 1,
+    s ~ 4e-12 1/s by round-off, the largest real part below flutter (issue 16: the dense
+    fallback took it for flutter at 0 Hz). The fallback's choice leaves it out and takes the
+    plate's least stable oscillation: below flutter (10 m/s) the damped second branch
+    (measured -2.387 + 159.14i 1/s, structural share 0.96), above (17 m/s) the unstable one,
+    which is then also the largest real part of the pencil."""
+    from flagflutter.linear.eigen import structural_share
+    from flagflutter.linear.factored import factored_system
+    from flagflutter.linear.flutter import _dense_system, _plate_oscillation
+
+    case = case_with(Case(), **{"model.aerodynamics": "2d", "lattice.chordwise": 20,
+                                "lattice.spanwise": 3, "lattice.wake_rows": 60,
+                                "lattice.wake_relaxation": 1.0})
+    model = build_model(case)
+    for u, unstable in ((10.0, False), (17.0, True)):
+        dense = _dense_system(model, u, "full", 11)
+        z = dense.eigenvalues()
+        s = dense.continuous(z)
+        top = np.nanmax(np.where(np.isfinite(s), s.real, -np.inf))
+        k = _plate_oscillation(factored_system(model, u), s, z, dense.dt)
+        assert k is not None
+        f1, f2 = model.natural_frequencies_hz[:2]
+        # an oscillation between the first two natural frequencies (the flutter branch)
+        assert f1 < s[k].imag / (2 * np.pi) < f2
+        assert structural_share(factored_system(model, u), z[k]) > 0.5
+        if unstable:
+            assert s[k].real > 0 and s[k].real == top
+        else:
+            # the neutral mode is the pencil's largest real part (|s| dt < 1e-9), not chosen
+            assert abs(top) * dense.dt < 1e-9 and s[k].real < -1.0
