@@ -530,10 +530,11 @@ def track_branches(
 
         s_vac = np.log(np.asarray(z_start, dtype=complex)) / sys0.dt
         windows = frequency_windows(s_vac)
+        line = [-math.inf] * len(row)
         if start == 1:  # start roots that are wake roots: search their windows at speeds[0]
             for j, r in enumerate(row):
                 if r is None:
-                    r = search_root(sys0, windows[j], tol=tol)
+                    r, line[j] = search_root(sys0, windows[j], tol=tol)
                     row[j] = r
                     if r is not None:
                         s_out[0, j] = r.s
@@ -541,7 +542,7 @@ def track_branches(
                 progress(1, len(speeds))
         continue_each(system_at, speeds, start, s_out, link, roots, windows,
                       tol=tol, rel_step=rel_step, max_halvings=max_halvings,
-                      wake_rows=wake_rows, losses=losses, progress=progress)
+                      wake_rows=wake_rows, losses=losses, progress=progress, line=line)
     if linked is not None:
         linked.append(link)
     return s_out, roots

@@ -437,9 +437,10 @@ def _branch_notes(s_hist, speeds, losses: list[TrackLoss]) -> list[str]:
         why = f"; last lost: {why[-1]}" if why else ""
         out.append(
             f"branch of mode {j + 1}: no root of its own at {len(us)} of {len(speeds)} "
-            f"speeds ({us.min():g}-{us.max():g} m/s{why}): no root of structural share >= "
-            f"{SHARE_FOUND:g} in its frequency window there, its structural content is shared "
-            "among the wake's roots (damped like them); not plotted there"
+            f"speeds ({us.min():g}-{us.max():g} m/s{why}): the search found no root of "
+            f"structural share >= {SHARE_FOUND:g} in its frequency window right of the wake's "
+            "roots there (its structural content is shared among them: damped like them); "
+            "not plotted there"
         )
     return out
 

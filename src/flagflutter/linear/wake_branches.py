@@ -33,12 +33,14 @@ from flagflutter.linear.eigen import (
     _upper,
     newton_root,
     structural_share,
+    wake_spacing,
 )
 
 __all__ = ["frequency_windows", "search_root", "continue_each", "bracket_back"]
 
-SEARCH_RE = 12  # starts across Re s
-SEARCH_IM = 24  # starts across Im s
+SEARCH_RE = 8  # starts across Re s
+SEARCH_IM = 16  # starts across Im s
+SEARCH_ITER = 16  # Newton iterations per start (steps of half the spacing: 8 spacings)
 
 
 def frequency_windows(s_vacuo: NDArray) -> list[tuple[float, float]]:
@@ -55,26 +57,35 @@ def frequency_windows(s_vacuo: NDArray) -> list[tuple[float, float]]:
 
 
 def search_root(system, window: tuple[float, float], *, tol: float = 1e-11,
-                right_of: float = -math.inf) -> BranchRoot | None:
+                right_of: float = -math.inf) -> tuple[BranchRoot | None, float]:
     """The rightmost root of det F in the frequency ``window`` with structural share >= SHARE_FOUND.
 
     Newton's method from ``SEARCH_RE`` x ``SEARCH_IM`` starts over Re s in [-w/2, w/4],
     Im s in the window (w its upper edge), each correction bounded by half the starts'
     spacing so that each start converges to a root near it. Only roots with Re s above
-    ``right_of`` are wanted (starts further left are skipped). None if no such root is found.
+    ``right_of`` are wanted (starts further left are skipped).
+
+    Returns
+    -------
+    root : BranchRoot or None
+        None if no such root is found.
+    wake_re : float
+        Largest Re s of the roots of smaller share met on the way (the wake's line there;
+        -inf if none).
     """
     lo, hi = window
     dt = system.dt
     d_im = (hi - lo) / SEARCH_IM
     best: BranchRoot | None = None
     seen: list[complex] = []
+    wake_re = -math.inf
     for im in lo + d_im * (np.arange(SEARCH_IM) + 0.5):
         for re in np.linspace(-0.5 * hi, 0.25 * hi, SEARCH_RE):
             if re < max(right_of, best.s.real if best is not None else -math.inf) - d_im:
                 continue  # cannot end right of the best root found
             try:
                 r = _upper(newton_root(system, np.exp(complex(re, im) * dt), tol=tol,
-                                       max_step=0.5 * d_im * dt))
+                                       max_step=0.5 * d_im * dt, max_iter=SEARCH_ITER))
             except RuntimeError:
                 continue
             if (not lo <= r.s.imag < hi or r.s.real <= right_of
@@ -85,19 +96,23 @@ def search_root(system, window: tuple[float, float], *, tol: float = 1e-11,
             seen.append(r.s)
             if structural_share(system, r.z) >= SHARE_FOUND:
                 best = r
-    return best
+            else:
+                wake_re = max(wake_re, r.s.real)
+    return best, wake_re
 
 
 def continue_each(system_at, speeds: NDArray, start: int, s_out: NDArray, linked: NDArray,
                   roots: list, windows: list[tuple[float, float]], *, tol: float,
                   rel_step: float, max_halvings: int, wake_rows: int | None,
-                  losses: list[TrackLoss], progress=None) -> None:
+                  losses: list[TrackLoss], progress=None, line: list[float] | None = None
+                  ) -> None:
     """Fill rows ``start`` on of ``s_out`` (and ``linked``, ``roots``) branch by branch.
 
     Row ``start - 1`` holds the last jointly tracked roots (NaN for a branch not found there).
     A branch is continued from its last root while it can be; otherwise it is searched for
     (:func:`search_root`) at each speed, and stays NaN where no structural root is found. Each
-    branch's first failure is appended to ``losses``.
+    branch's failures are appended to ``losses``. ``line`` (optional): Re s of the wake's line
+    in each window (``search_root``'s second result) where row ``start - 1`` was searched.
     """
     nb = s_out.shape[1]
     hist: list[tuple[list[float], list[NDArray]] | None] = []
@@ -107,6 +122,8 @@ def continue_each(system_at, speeds: NDArray, start: int, s_out: NDArray, linked
         hist.append(([float(speeds[start - 1])], [np.array([s_prev])]) if ok else None)
     # a branch not continued into row start - 1 (found by search there) is searched again
     searched = [h is None or not linked[start - 1, j] for j, h in enumerate(hist)]
+    # Re s of the wake's line in each window, from the last search (-inf: not known yet)
+    line = [-math.inf] * nb if line is None else list(line)
     for i in range(start, len(speeds)):
         u = float(speeds[i])
         sysu = system_at(u)
@@ -124,11 +141,20 @@ def continue_each(system_at, speeds: NDArray, start: int, s_out: NDArray, linked
                     hist[j] = None
                     if loss is not None:
                         losses.append(TrackLoss(loss.parameter, loss.target, (j,), loss.reason))
+            gap = wake_spacing(wake_rows, sysu.dt)
+            if searched[j] and got is not None and got.s.real > line[j] + 2.0 * gap:
+                searched[j] = False  # right of the wake's line: nothing can overtake it there
             if searched[j] or got is None:
                 # a branch found by search may be a lesser root while the branch is still
-                # inside the wake's line: look again, keep the rightmost structural root
-                right = -math.inf if got is None else got.s.real + 1e-9 * abs(got.s)
-                found = search_root(sysu, windows[j], tol=tol, right_of=right)
+                # inside the wake's line: look again, keep the rightmost structural root;
+                # a root more damped than the wake's line is none of the branch's (its
+                # content is among the wake roots), so look only right of that line
+                right = line[j] - 2.0 * gap
+                if got is not None:
+                    right = max(right, got.s.real + 1e-9 * abs(got.s))
+                found, wake_re = search_root(sysu, windows[j], tol=tol, right_of=right)
+                if math.isfinite(wake_re):
+                    line[j] = wake_re
                 if found is not None:
                     got = found
                     hist[j] = ([u], [np.array([found.s])])
