@@ -166,9 +166,24 @@ def continue_each(system_at, speeds: NDArray, start: int, s_out: NDArray, linked
                 linked[i, j] = True
             s_out[i, j] = got.s if got is not None else complex(np.nan, np.nan)
             row.append(got)
+        _one_branch_per_root(s_out[i], linked[i], row, hist, searched)
         roots.append(row)
         if progress is not None:
             progress(i + 1, len(speeds))
+
+
+def _one_branch_per_root(s_row: NDArray, link_row: NDArray, row: list, hist: list,
+                         searched: list) -> None:
+    """Two branches on one root (each followed on its own, nothing keeps them apart): the one
+    that reached it by search, or else the later one, is dropped there (NaN, searched again)."""
+    for a in range(len(row)):
+        for b in range(a + 1, len(row)):
+            if row[a] is None or row[b] is None:
+                continue
+            if abs(row[a].s - row[b].s) <= 1e-7 * abs(row[a].s):
+                k = b if link_row[a] or not link_row[b] else a
+                row[k], hist[k], searched[k] = None, None, True
+                s_row[k], link_row[k] = complex(np.nan, np.nan), False
 
 
 def bracket_back(system_at, u_lo: float, u_hi: float, s_hi: complex, *, tol: float = 1e-11,
