@@ -289,8 +289,8 @@ def _step_roots(sysu, pred: NDArray, prev: NDArray, tol: float, rel_step: float,
     if math.isfinite(gap):
         share = np.array([structural_share(sysu, r.z) for r in cand])
         floor = share_floor(s_new, gap)
-        if prev_share is not None:
-            floor = np.maximum(floor, 0.5 * prev_share)
+        if prev_share is not None:  # (a share above 1, near a double root, counts as 1)
+            floor = np.maximum(floor, 0.5 * np.minimum(prev_share, 1.0))
         weak = ~(share >= floor)
         if weak.any():
             return None, "a branch became a wake root (structural share " + ", ".join(
