@@ -77,3 +77,23 @@ def test_flutter_speed_at_4000_wake_rows(aero, relaxation, monkeypatch):
     Re s ~ -1 against -2.4 1/s at 8 m/s), the branch has no root of its own until it comes out
     of it and is found by search (wake_branches.py). Slow: 20-40 s each."""
     _check(aero, 4000, relaxation, monkeypatch)
+
+
+def test_crossing_on_a_searched_root_is_bracketed_on_that_root():
+    """A branch found by search at a speed above flutter is followed back in speed
+    (wake_branches.bracket_back) to a stable root of the same continuation: the bracket must
+    hold U_f (240 rows: 15.4929 m/s, measured above) and straddle Re s = 0, with the two
+    roots a small continuation step apart (< 1 % of |s|), not two different roots."""
+    from flagflutter.linear.wake_branches import bracket_back
+
+    model = build_model(_case("2d", 240, 0.992))
+    sys16 = factored_system(model, 16.0)
+    root = newton_root(sys16, np.exp((0.5 + 149.93j) * sys16.dt))  # branch 2 at 16 m/s
+    assert root.s.real > 0
+    got = bracket_back(lambda u: factored_system(model, u), 15.0, 16.0, root.s,
+                       wake_rows=240)
+    assert got is not None
+    u_a, s_a, u_b, s_b = got
+    assert s_a.real < 0 <= s_b.real
+    assert u_a <= REFERENCE["2d"] <= u_b
+    assert abs(s_a - s_b) < 0.01 * abs(s_b)
