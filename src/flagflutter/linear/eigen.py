@@ -169,9 +169,13 @@ def share_floor(s: NDArray, gap: float) -> NDArray:
     """Least structural share of a branch's root: ``SHARE_FOUND`` where the root's damping
     |Re s| exceeds the wake-root spacing ``gap`` (its width then covers several wake roots,
     which share its structural content: a root of share below that is a hybrid, not the
-    branch), else ``SHARE_MIN``."""
+    branch), else ``SHARE_MIN``; 0 (no test) where the spacing exceeds both 2 |Re s| and
+    |s| / 10."""
     s = np.asarray(s)
-    return np.where(np.abs(s.real) > gap, SHARE_FOUND, SHARE_MIN)
+    floor = np.where(np.abs(s.real) > gap, SHARE_FOUND, SHARE_MIN)
+    # no test where the wake's roots are too sparse to be mistaken for the branch: spacing
+    # beyond twice its damping and a tenth of |s| (short wakes: the paper's 60 rows)
+    return np.where(gap < np.maximum(2.0 * np.abs(s.real), 0.1 * np.abs(s)), floor, 0.0)
 
 
 def in_vacuo_guesses(omega: NDArray, zeta: float, time_scale: float, dt: float) -> NDArray:
@@ -290,7 +294,8 @@ def _step_roots(sysu, pred: NDArray, prev: NDArray, tol: float, rel_step: float,
         share = np.array([structural_share(sysu, r.z) for r in cand])
         floor = share_floor(s_new, gap)
         if prev_share is not None:  # (a share above 1, near a double root, counts as 1)
-            floor = np.maximum(floor, 0.5 * np.minimum(prev_share, 1.0))
+            floor = np.where(floor > 0, np.maximum(floor, 0.5 * np.minimum(prev_share, 1.0)),
+                             0.0)
         weak = ~(share >= floor)
         if weak.any():
             return None, "a branch became a wake root (structural share " + ", ".join(
