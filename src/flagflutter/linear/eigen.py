@@ -436,6 +436,7 @@ def track_branches(
     wake_rows: int | None = None,
     losses: list[TrackLoss] | None = None,
     linked: list | None = None,
+    alone: Callable | None = None,
 ) -> tuple[NDArray[np.complex128], list[list[BranchRoot]]]:
     """Follow structural branches over increasing speeds, with step control.
 
@@ -447,10 +448,9 @@ def track_branches(
     kept in the upper half-plane. Where a complex pair meets the real axis the roots move like
     a square root of the speed; after ``max_halvings`` refinements a step is accepted if only
     the move is large. Otherwise the tracking stops, the remaining rows are NaN and the
-    reason is appended to ``losses`` (the caller reports it). With a wake (``wake_rows``) the
-    branches then go on one by one, a lost one searched for again at each later speed
-    (:func:`flagflutter.linear.wake_branches.continue_each`; NaN where it is not found), and
-    so does a branch whose start root is a wake root.
+    reason is appended to ``losses`` (the caller reports it). With a wake (``wake_rows``) and
+    ``alone``, the branches then go on one by one, a lost one searched for again at each later
+    speed (NaN where it is not found), and so does a branch whose start root is a wake root.
 
     Parameters
     ----------
@@ -474,6 +474,11 @@ def track_branches(
     linked : list, optional
         Receives a bool array (k, b): True where branch j at speed i is the continuation of
         its root at speed i - 1 (False where it was found by search or not found).
+    alone : callable, optional
+        How the branches go on one by one after a loss among the wake's roots (or from start
+        roots that are wake roots): :func:`flagflutter.linear.wake_branches.go_on_alone`
+        (passed in by the caller: that module builds on this one). Without it the tracking
+        stops there.
 
     Returns
     -------
@@ -526,28 +531,13 @@ def track_branches(
             roots.append(new)
             if progress is not None:
                 progress(i + 1, len(speeds))
-    if per_branch:  # a long wake: the branches on their own from where the joint track ended
-        from flagflutter.linear.wake_branches import (
-            continue_each,
-            frequency_windows,
-            search_root,
-        )
-
-        s_vac = np.log(np.asarray(z_start, dtype=complex)) / sys0.dt
-        windows = frequency_windows(s_vac)
-        line = [-math.inf] * len(row)
-        if start == 1:  # start roots that are wake roots: search their windows at speeds[0]
-            for j, r in enumerate(row):
-                if r is None:
-                    r, line[j] = search_root(sys0, windows[j], tol=tol)
-                    row[j] = r
-                    if r is not None:
-                        s_out[0, j] = r.s
-            if progress is not None:
-                progress(1, len(speeds))
-        continue_each(system_at, speeds, start, s_out, link, roots, windows,
-                      tol=tol, rel_step=rel_step, max_halvings=max_halvings,
-                      wake_rows=wake_rows, losses=losses, progress=progress, line=line)
+    if per_branch and alone is not None:  # a long wake: the branches on their own
+        alone(system_at, speeds, start, s_out, link, roots, z_start, sys0.dt, tol=tol,
+              rel_step=rel_step, max_halvings=max_halvings, wake_rows=wake_rows,
+              losses=losses, progress=progress)
+    elif per_branch and start == 1:  # no one to go on with: the track stops at the start
+        s_out[1:] = np.nan
+        link[:] = False
     if linked is not None:
         linked.append(link)
     return s_out, roots

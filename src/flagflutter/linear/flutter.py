@@ -35,6 +35,7 @@ from flagflutter.linear.eigen import (
 )
 from flagflutter.linear.factored import factored_system
 from flagflutter.linear.system import AeroelasticModel, DiscreteSystem, build_model
+from flagflutter.linear.wake_branches import bracket_back, go_on_alone
 from flagflutter.structure.modes import mode_shapes
 
 DENSE_CHECK_MAX = 2500  # largest aerodynamic size (vortices) for the dense verification solve
@@ -260,7 +261,8 @@ def run_flutter(
     linked_out: list = []
     try:
         s_hist, _ = track_branches(system_at, speeds, z0, progress=progress,
-                                   wake_rows=wake_rows, losses=losses, linked=linked_out)
+                                   wake_rows=wake_rows, losses=losses, linked=linked_out,
+                                   alone=go_on_alone)
     except RuntimeError as exc:
         w_max = float(model.tensors.omega.max() / model.time_scale)
         w_dt = w_max * sys0.dt
@@ -396,8 +398,6 @@ def run_flutter(
     if not (linked[i, branch] and np.isfinite(s_lo)):
         # found by search at u_hi (not the continuation of the root at u_lo): bracket the
         # crossing on this root by continuing it back in speed
-        from flagflutter.linear.wake_branches import bracket_back
-
         got = bracket_back(system_at, u_lo, u_hi, complex(s_hi), wake_rows=wake_rows)
         if got is None:
             raise InputError(

@@ -36,7 +36,7 @@ from flagflutter.linear.eigen import (
     wake_spacing,
 )
 
-__all__ = ["frequency_windows", "search_root", "continue_each", "bracket_back"]
+__all__ = ["frequency_windows", "search_root", "go_on_alone", "continue_each", "bracket_back"]
 
 SEARCH_RE = 8  # starts across Re s
 SEARCH_IM = 16  # starts across Im s
@@ -99,6 +99,34 @@ def search_root(system, window: tuple[float, float], *, tol: float = 1e-11,
             else:
                 wake_re = max(wake_re, r.s.real)
     return best, wake_re
+
+
+def go_on_alone(system_at, speeds: NDArray, start: int, s_out: NDArray, linked: NDArray,
+                roots: list, z_start: NDArray, dt0: float, *, tol: float, rel_step: float,
+                max_halvings: int, wake_rows: int | None, losses: list[TrackLoss],
+                progress=None) -> None:
+    """The branches one by one from row ``start`` (the ``alone`` hook of ``track_branches``).
+
+    With ``start == 1`` the branches whose start root was a wake root (None in ``roots[0]``)
+    are first searched for at ``speeds[0]``; then :func:`continue_each`. ``z_start`` are the
+    in-vacuo roots (their frequencies set the windows), ``dt0`` the step at ``speeds[0]``.
+    """
+    windows = frequency_windows(np.log(np.asarray(z_start, dtype=complex)) / dt0)
+    row = roots[0]
+    line = [-math.inf] * len(row)
+    if start == 1:  # start roots that are wake roots: search their windows at speeds[0]
+        sys0 = system_at(float(speeds[0]))
+        for j, r in enumerate(row):
+            if r is None:
+                r, line[j] = search_root(sys0, windows[j], tol=tol)
+                row[j] = r
+                if r is not None:
+                    s_out[0, j] = r.s
+        if progress is not None:
+            progress(1, len(speeds))
+    continue_each(system_at, speeds, start, s_out, linked, roots, windows, tol=tol,
+                  rel_step=rel_step, max_halvings=max_halvings, wake_rows=wake_rows,
+                  losses=losses, progress=progress, line=line)
 
 
 def continue_each(system_at, speeds: NDArray, start: int, s_out: NDArray, linked: NDArray,
