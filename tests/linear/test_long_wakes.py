@@ -75,7 +75,8 @@ def test_flutter_speed_converges_with_wake_length(aero, rows, relaxation, monkey
 def test_flutter_speed_at_4000_wake_rows(aero, relaxation, monkeypatch):
     """4,000 rows: at the start speed the wake's line lies right of the flutter branch (2D:
     Re s ~ -1 against -2.4 1/s at 8 m/s), the branch has no root of its own until it comes out
-    of it and is found by search (wake_branches.py). Slow: 20-40 s each."""
+    of it and is found by search (wake_branches.py). Slow: 3-5 s each alone (measured), 16-70 s
+    under load."""
     _check(aero, 4000, relaxation, monkeypatch)
 
 
