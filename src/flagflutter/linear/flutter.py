@@ -24,15 +24,18 @@ from flagflutter.case import Case
 from flagflutter.errors import InputError
 from flagflutter.linear.eigen import (
     NEUTRAL,
+    SHARE_FOUND,
+    SHARE_MIN,
     BranchRoot,
     TrackLoss,
-    dense_growth_rate,
     in_vacuo_guesses,
     newton_root,
+    structural_share,
     track_branches,
 )
 from flagflutter.linear.factored import factored_system
 from flagflutter.linear.system import AeroelasticModel, DiscreteSystem, build_model
+from flagflutter.linear.wake_branches import bracket_back, go_on_alone
 from flagflutter.structure.modes import mode_shapes
 
 DENSE_CHECK_MAX = 2500  # largest aerodynamic size (vortices) for the dense verification solve
@@ -257,9 +260,11 @@ def run_flutter(
     )
     wake_rows = model.lattice.wake_rows if aero == "full" else None
     losses: list[TrackLoss] = []
+    linked_out: list = []
     try:
         s_hist, _ = track_branches(system_at, speeds, z0, progress=progress,
-                                   wake_rows=wake_rows, losses=losses)
+                                   wake_rows=wake_rows, losses=losses, linked=linked_out,
+                                   alone=go_on_alone)
     except RuntimeError as exc:
         w_max = float(model.tensors.omega.max() / model.time_scale)
         w_dt = w_max * sys0.dt
@@ -273,8 +278,14 @@ def run_flutter(
     aero_states = model.lattice.n_gamma if aero == "full" else rom_used
     notes: list[str] = []
     tracked = np.all(np.isfinite(s_hist), axis=1)
+    linked = linked_out[0]
     loss = losses[0] if losses else None
-    if not tracked.all():
+    found_rows = np.isfinite(s_hist)
+    per_branch = bool(wake_rows) and not tracked.all() and found_rows[-1].any()
+    stop = float(speeds[np.argmin(tracked)])
+    if per_branch:  # branches followed one by one among the wake's roots (eigen.py)
+        notes.extend(_branch_notes(s_hist, speeds, losses))
+    elif not tracked.all():
         stop = float(speeds[np.argmin(tracked)])
         notes.append(
             f"eigenvalue tracking stopped below {stop:g} m/s: {_loss_text(loss)}; results "
@@ -288,8 +299,11 @@ def run_flutter(
                 f"omega dt = {w_dt:.2f} rad (> 1; aliasing beyond pi): raise speed_range's low "
                 "end, use fewer model.modes or a finer lattice.chordwise"
             )
-    growth = np.where(tracked, s_hist.real.max(axis=1, initial=-np.inf, where=tracked[:, None]),
-                      -np.inf)
+    if per_branch:
+        growth = s_hist.real.max(axis=1, initial=-np.inf, where=found_rows)
+    else:
+        growth = np.where(tracked, s_hist.real.max(axis=1, initial=-np.inf,
+                                                   where=tracked[:, None]), -np.inf)
     unstable = np.nonzero(growth > 0.0)[0]
     common = dict(
         speeds=speeds,
@@ -355,8 +369,11 @@ def run_flutter(
                 return result(u_f, root, None)
             notes.append(f"dense eigenvalues of the whole pencil from {stop:g} m/s on: no "
                          "unstable mode")
-        elif not tracked.all():
+        elif not tracked.all() and not per_branch:
             raise InputError(_lost_message(loss, speeds, model, wake_rows), field="speed_range")
+        # (one by one among the wake's roots, a branch without a root of its own was searched
+        # for at each speed: no root of share >= SHARE_FOUND in its window, up to Re s =
+        # w / 4, i.e. none unstable there)
         top = speeds[-1]
         notes.append(f"no flutter between {speeds[0]:g} and {top:g} m/s")
         return FlutterResult(
@@ -377,9 +394,20 @@ def run_flutter(
             f"speed_range: the system is already unstable at speed_min = {speeds[0]:g} m/s; "
             "lower it"
         )
-    branch = int(np.argmax(s_hist[i].real))
+    branch = int(np.argmax(np.where(found_rows[i], s_hist[i].real, -np.inf)))
     u_lo, u_hi = float(speeds[i - 1]), float(speeds[i])
     s_lo, s_hi = s_hist[i - 1, branch], s_hist[i, branch]
+    if not (linked[i, branch] and np.isfinite(s_lo)):
+        # found by search at u_hi (not the continuation of the root at u_lo): bracket the
+        # crossing on this root by continuing it back in speed
+        got = bracket_back(system_at, u_lo, u_hi, complex(s_hi), wake_rows=wake_rows)
+        if got is None:
+            raise InputError(
+                f"speed_range: the branch of mode {branch + 1} is unstable at {u_hi:g} m/s "
+                f"but could not be followed back to a stable root above {u_lo:g} m/s (the "
+                "wake's roots crowd it); try a finer tracking grid (more points) or fewer "
+                "lattice.wake_rows", field="speed_range")
+        u_lo, s_lo, u_hi, s_hi = got
 
     def guess(u: float) -> complex:
         w = (u - u_lo) / (u_hi - u_lo)
@@ -397,6 +425,26 @@ def run_flutter(
             f"{u_hi:g} m/s could not be refined ({exc}); try --speed-min/--speed-max closer "
             "around it (a finer tracking grid)", field="speed_range") from None
     return result(u_f, root, branch)
+
+
+def _branch_notes(s_hist, speeds, losses: list[TrackLoss]) -> list[str]:
+    """Where each branch had no structural root of its own (it was among the wake's roots)."""
+    out = []
+    for j in range(s_hist.shape[1]):
+        gone = ~np.isfinite(s_hist[:, j])
+        if not gone.any():
+            continue
+        us = speeds[gone]
+        why = [ls.reason for ls in losses if j in ls.branches]
+        why = f"; last lost: {why[-1]}" if why else ""
+        out.append(
+            f"branch of mode {j + 1}: no root of its own at {len(us)} of {len(speeds)} "
+            f"speeds ({us.min():g}-{us.max():g} m/s{why}): the search found no root of "
+            f"structural share >= {SHARE_FOUND:g} in its frequency window right of the wake's "
+            "roots there (its structural content is shared among them: damped like them); "
+            "not plotted there"
+        )
+    return out
 
 
 def _loss_text(loss: TrackLoss | None) -> str:
@@ -421,16 +469,39 @@ def _lost_message(loss: TrackLoss | None, speeds, model: AeroelasticModel,
             f"flutter speed (a finer tracking grid){wake}")
 
 
+def _plate_oscillation(system, s_all: NDArray, z_all: NDArray, dt: float) -> int | None:
+    """Index of the eigenvalue of largest Re s that is an oscillation of the plate, or None.
+
+    Left out: eigenvalues neutral to round-off (|Re s| dt < ``NEUTRAL``, e.g. the wake's
+    conserved circulation z = 1), real ones and the lower half-plane (frequency not above
+    zero: Im s dt < ``NEUTRAL``), and wake roots (structural share of the root of det F,
+    evaluated on ``system``, below ``SHARE_MIN``).
+    """
+    ok = (np.isfinite(s_all) & (np.abs(s_all.real) * dt >= NEUTRAL)
+          & (s_all.imag * dt >= NEUTRAL))
+    for k in np.argsort(np.where(ok, -s_all.real, np.inf)):
+        if not ok[k]:
+            return None
+        share = structural_share(system, complex(z_all[k]))
+        if share >= SHARE_MIN:
+            return int(k)
+    return None
+
+
 def _dense_continuation(model: AeroelasticModel, aero: str, rom_modes: int, speeds, start: int,
                         system_at, tolerance: float):
-    """First crossing of max Re(s) over all eigenvalues of the pencil, from ``speeds[start-1]``.
+    """First crossing of Re s of the plate's least stable oscillation among all eigenvalues of
+    the pencil (:func:`_plate_oscillation`), from ``speeds[start-1]``.
 
     Returns (U_f, root of F(z) at U_f) or None if every speed of the grid is stable.
     """
 
     def growth(u: float) -> float:
-        return dense_growth_rate(_dense_system(model, u, aero, rom_modes),
-                                 exclude_neutral=True)[0]
+        sys_d = _dense_system(model, u, aero, rom_modes)
+        z = sys_d.eigenvalues()
+        s_all = sys_d.continuous(z)
+        k = _plate_oscillation(system_at(u), s_all, z, sys_d.dt)
+        return -1e12 if k is None else float(s_all[k].real)  # finite for Brent
 
     lo = max(start - 1, 0)
     g_prev = growth(float(speeds[lo]))
@@ -444,10 +515,13 @@ def _dense_continuation(model: AeroelasticModel, aero: str, rom_modes: int, spee
             sys_f = _dense_system(model, u_f, aero, rom_modes)
             z, vec = sys_f.eigenvalues(vectors=True)
             s_all = sys_f.continuous(z)
-            live = np.isfinite(s_all) & (np.abs(s_all.real) * sys_f.dt >= NEUTRAL)
-            k = int(np.argmax(np.where(live, s_all.real, -np.inf)))
+            k = _plate_oscillation(system_at(u_f), s_all, z, sys_f.dt)
+            if k is None:
+                return None
             try:
                 root = newton_root(system_at(u_f), complex(z[k]))
+                if abs(root.s - s_all[k]) > 1e-6 * abs(s_all[k]):
+                    raise RuntimeError("Newton left the dense eigenvalue")
             except RuntimeError:  # the dense eigenpair itself (its structural part)
                 theta = vec[sys_f.n_aero:, k]
                 root = BranchRoot(z=complex(z[k]), s=complex(s_all[k]),
