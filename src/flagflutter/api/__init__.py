@@ -39,7 +39,7 @@ from flagflutter.api.checks import (
     reject,
     speed_list,
 )
-from flagflutter.api.results import LcoSweepResult, ReportResult, StudyResult
+from flagflutter.api.results import LcoSweepResult, StudyResult
 from flagflutter.case import Case
 from flagflutter.errors import InputError
 
@@ -50,9 +50,10 @@ if TYPE_CHECKING:
     from flagflutter.large_amplitude.limit_cycle import LargeAmplitudeLcoResult
     from flagflutter.linear.flutter import FlutterResult
     from flagflutter.linear.natural_modes import ModesResult
+    from flagflutter.report.reproduce import ReproduceResult
 
 __all__ = [
-    "LCO_MODELS", "LcoSweepResult", "ReportResult", "StudyResult", "branches", "flutter",
+    "LCO_MODELS", "LcoSweepResult", "StudyResult", "branches", "flutter",
     "forced", "lco", "modes", "reproduce", "speed_list", "sweep",
 ]
 
@@ -452,7 +453,7 @@ def sweep(study: str | os.PathLike | Mapping[str, Any] | Any, out: str | os.Path
 
 def reproduce(case: CaseLike = None, *, out: str | os.PathLike = "flagflutter-report",
               quick: bool = False, jobs: int | None = None,
-              progress: Callable[[str, str, dict], None] | None = None) -> ReportResult:
+              progress: Callable[[str, str, dict], None] | None = None) -> ReproduceResult:
     """Every analysis of the paper, as a report folder (``flagflutter reproduce``).
 
     Parameters
@@ -471,7 +472,7 @@ def reproduce(case: CaseLike = None, *, out: str | os.PathLike = "flagflutter-re
 
     Returns
     -------
-    ReportResult
+    ReproduceResult
         ``index`` (the page), ``summary`` (``to_dict()``: the contents of ``summary.json``, the
         command's JSON), ``timings``, ``seconds``.
 
@@ -488,4 +489,4 @@ def reproduce(case: CaseLike = None, *, out: str | os.PathLike = "flagflutter-re
     c = as_case(case)
     from flagflutter.report.reproduce import reproduce as run_report
 
-    return ReportResult.of(run_report(c, out=out, quick=quick, progress=progress, jobs=jobs))
+    return run_report(c, out=out, quick=quick, progress=progress, jobs=jobs)

@@ -1,18 +1,18 @@
 """Result objects of the top-level functions that have no single analysis result of their own.
 
-:class:`LcoSweepResult` (``ff.lco(speeds=...)``), :class:`StudyResult` (``ff.sweep``) and
-:class:`ReportResult` (``ff.reproduce``). Like every result, each has ``to_dict()`` and, where
-there are curves, ``to_xarray()``.
+:class:`LcoSweepResult` (``ff.lco(speeds=...)``) and :class:`StudyResult` (``ff.sweep``).
+Like every result, each has ``to_dict()`` and, where there are curves, ``to_xarray()``;
+``ff.reproduce`` returns the report's own :class:`~flagflutter.report.reproduce.ReproduceResult`.
 """
 
 from __future__ import annotations
 
 from collections.abc import Iterator, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-__all__ = ["LcoSweepResult", "ReportResult", "StudyResult"]
+__all__ = ["LcoSweepResult", "StudyResult"]
 
 
 class LcoSweepResult(Sequence):
@@ -140,53 +140,3 @@ class StudyResult:
     def to_xarray(self):
         """The results as an xarray Dataset (:attr:`dataset`)."""
         return self.dataset
-
-
-@dataclass(frozen=True)
-class ReportResult:
-    """A finished report (:func:`flagflutter.api.reproduce`).
-
-    The fields of :class:`flagflutter.report.reproduce.ReproduceResult`; ``to_dict()`` is the
-    command's JSON, the contents of ``summary.json``, and :meth:`record` the whole run.
-
-    Attributes
-    ----------
-    out : Path
-        The report folder.
-    summary : dict
-        The contents of ``summary.json``: every headline number, ours and the paper's.
-    timings : list of StageTiming
-        One entry per stage, in plan order, plus "figures" and "page".
-    seconds : float
-        Wall time of the whole run, s.
-    figures_failed : dict
-        Figure key -> error, for figures that could not be drawn (normally empty).
-    """
-
-    out: Path
-    summary: dict[str, Any]
-    timings: list[Any] = field(default_factory=list)
-    seconds: float = 0.0
-    figures_failed: dict[str, str] = field(default_factory=dict)
-
-    @classmethod
-    def of(cls, result: Any) -> ReportResult:
-        """The report of a :class:`~flagflutter.report.reproduce.ReproduceResult`."""
-        return cls(out=Path(result.out), summary=dict(result.summary),
-                   timings=list(result.timings), seconds=float(result.seconds),
-                   figures_failed=dict(result.figures_failed))
-
-    @property
-    def index(self) -> Path:
-        """The report page, ``out/index.html``."""
-        return self.out / "index.html"
-
-    def to_dict(self) -> dict[str, Any]:
-        """Exactly what ``flagflutter reproduce --json`` prints: the report's ``summary.json``."""
-        return dict(self.summary)
-
-    def record(self) -> dict[str, Any]:
-        """The folder, seconds, stage timings, figures not drawn and the summary."""
-        return {"out": str(self.out), "seconds": self.seconds,
-                "timings": [vars(t) for t in self.timings],
-                "figures_failed": dict(self.figures_failed), "summary": dict(self.summary)}

@@ -76,4 +76,4 @@ def reproduce(
         err.print(f"[yellow]figures not drawn: {', '.join(result.figures_failed)}[/yellow]")
     err.print(f"report: {result.index}")
     if as_json:
-        print_json(result.summary)
+        print_json(result.to_dict())

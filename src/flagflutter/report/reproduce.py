@@ -80,13 +80,9 @@ class ReproduceResult:
         return self.out / "index.html"
 
     def to_dict(self) -> dict[str, Any]:
-        return {
-            "out": str(self.out),
-            "seconds": self.seconds,
-            "timings": [t.__dict__ for t in self.timings],
-            "figures_failed": self.figures_failed,
-            "summary": self.summary,
-        }
+        """Exactly what ``flagflutter reproduce --json`` prints: the report's ``summary.json``
+        (the timings are in ``timings`` and ``timings.json``)."""
+        return dict(self.summary)
 
 
 def _worker_env() -> None:
