@@ -18,7 +18,7 @@ SRC = Path(flagflutter.__file__).resolve().parent
 # data flow of docs/architecture.md: case -> structure and aerodynamics -> the linear coupled
 # system -> the nonlinear models' analyses -> studies, benchmarks -> report -> command line.
 LAYERS: dict[str, int] = {
-    "errors": 0, "version": 0, "jsonable": 0, "atomic": 0,
+    "errors": 0, "version": 0, "jsonable": 0, "atomic": 0, "paths": 0,
     "case": 1,
     "structure": 2, "aero": 2, "post": 2,
     "linear": 3,

@@ -26,6 +26,7 @@ from matplotlib.figure import Figure  # noqa: E402
 
 from flagflutter.case import Case  # noqa: E402
 from flagflutter.errors import InputError  # noqa: E402
+from flagflutter.paths import check_output  # noqa: E402
 from flagflutter.viz.motion import (  # noqa: E402
     Motion,
     flutter_motion,
@@ -55,21 +56,13 @@ def ffmpeg_available() -> bool:
 
 
 def check_animation_path(path: Path, option: str = "--animate") -> Path:
-    """Refuse a wrong suffix, an MP4 without ffmpeg or a folder that is a file, before work."""
+    """Refuse a wrong suffix, an MP4 without ffmpeg or a path that cannot be written, before
+    any work (:func:`flagflutter.paths.check_output`)."""
     path = Path(path)
-    suffix = path.suffix.lower()
-    if suffix not in ANIMATION_SUFFIXES:
-        raise InputError(f"{option}: the file must end in .gif or .mp4 (got '{path}')")
-    if suffix == ".mp4" and not ffmpeg_available():
+    check_output(path, option, ANIMATION_SUFFIXES)
+    if path.suffix.lower() == ".mp4" and not ffmpeg_available():
         raise InputError(f"{option}: .mp4 needs ffmpeg on PATH (e.g. apt-get install ffmpeg); "
                          f"use .gif (got '{path}')")
-    if path.is_dir():
-        raise InputError(f"{option}: is a folder, give a file name (got '{path}')")
-    for parent in path.parents:
-        if parent.exists():
-            if not parent.is_dir():
-                raise InputError(f"{option}: '{parent}' is a file, not a folder (got '{path}')")
-            break
     return path
 
 

@@ -32,6 +32,7 @@ from numpy.typing import NDArray
 
 from flagflutter.case import Case
 from flagflutter.errors import InputError
+from flagflutter.paths import check_output
 from flagflutter.viz.motion import window
 
 __all__ = ["PARAVIEW_HINT", "Step", "check_paraview_path", "write_flutter_paraview",
@@ -60,19 +61,11 @@ def _meshio():
 
 
 def check_paraview_path(path: Path, option: str = "--paraview") -> Path:
-    """Refuse a name not ending in .pvd, or a folder in the way, before any computation."""
+    """Refuse a name not ending in .pvd, a path that cannot be written or a file where the
+    steps' folder goes, before any computation (:func:`flagflutter.paths.check_output`)."""
     path = Path(path)
-    if path.suffix.lower() != ".pvd":
-        raise InputError(f"{option}: the file must end in .pvd (got '{path}')")
-    for parent in path.parents:
-        if parent.exists():
-            if not parent.is_dir():
-                raise InputError(f"{option}: '{parent}' is a file, not a folder (got '{path}')")
-            break
-    steps = path.with_suffix("")
-    if steps.exists() and not steps.is_dir():
-        raise InputError(f"{option}: '{steps}' (the folder of the steps) is a file "
-                         f"(got '{path}')")
+    check_output(path, option, (".pvd",))
+    check_output(path.with_suffix(""), option, folder=True)
     _meshio()
     return path
 
