@@ -57,6 +57,25 @@ def test_ring_kernel_equals_segment_sums_on_a_warped_grid(semi_infinite: bool) -
     assert np.max(np.abs(got - ref)) <= 1e-13 * np.max(np.abs(ref))
 
 
+@pytest.mark.parametrize("semi_infinite", [False, True])
+def test_ring_kernel_serial_and_parallel_paths_agree_bitwise(semi_infinite: bool) -> None:
+    # issue 14: small calls run on one thread; both paths evaluate each field point alone, in
+    # the same order, so they must give the same bits (any difference would be a race)
+    from flagflutter.aero.nonlinear import ring_kernel
+
+    rng = np.random.default_rng(5)
+    corners = rng.standard_normal((7, 4, 3))
+    points = rng.standard_normal((40, 3))
+    args = (points, corners, semi_infinite, 0.05**4)
+    shape = (40, 7 if semi_infinite else 6, 3, 3)
+    serial, parallel = np.empty(shape), np.empty(shape)
+    ring_kernel._ring_velocities_serial(*args, serial)
+    ring_kernel._ring_velocities_parallel(*args, parallel)
+    assert np.array_equal(serial, parallel)
+    assert np.array_equal(serial, ring_velocities(points, corners, semi_infinite=semi_infinite,
+                                                  core=0.05))
+
+
 def test_square_ring_centre_velocity_closed_form() -> None:
     a = 0.3
     corners = np.zeros((2, 2, 3))

@@ -24,7 +24,9 @@ at an end point) gets nothing from it, as :func:`flagflutter.aero.kernel.segment
 
 Every segment is shared by two rings; the kernel evaluates each once per field point and
 combines them, so a ring costs two segment evaluations. Loops over the field points run in
-parallel (numba ``prange``).
+parallel (numba ``prange``) only for calls of at least ``PARALLEL_MIN_SEGMENTS`` segment
+evaluations; smaller ones (every lattice of the package's cases) run on one thread, which is
+faster there, and much faster on a loaded machine.
 """
 
 from __future__ import annotations
@@ -115,48 +117,67 @@ def _semi_infinite_x(px, py, pz, ax, ay, az, rc4, out):
     out[2] = f * cz
 
 
-@numba.njit(cache=True, parallel=True)
-def _ring_velocities(points, corners, semi_infinite, rc4, out):
-    n_pts = points.shape[0]
+@numba.njit(cache=True)
+def _point_velocities(p, points, corners, semi_infinite, rc4, out):
+    """out[p] for the field point p: every ring of the grid, each segment evaluated once."""
     rows, edges = corners.shape[0], corners.shape[1]
     strips = edges - 1
     n_rings = rows if semi_infinite else rows - 1
-    for p in numba.prange(n_pts):
-        px, py, pz = points[p, 0], points[p, 1], points[p, 2]
-        span = np.empty((rows, strips, 3))
-        chord = np.empty((rows, edges, 3))  # chord[k, e]: c[k, e] -> c[k+1, e]; last row: +inf
-        tmp = np.empty(3)
-        for k in range(rows):
-            for j in range(strips):
-                _segment(px, py, pz, corners[k, j, 0], corners[k, j, 1], corners[k, j, 2],
-                         corners[k, j + 1, 0], corners[k, j + 1, 1], corners[k, j + 1, 2],
-                         rc4, tmp)
-                span[k, j, 0] = tmp[0]
-                span[k, j, 1] = tmp[1]
-                span[k, j, 2] = tmp[2]
-        for k in range(rows - 1):
-            for e in range(edges):
-                _segment(px, py, pz, corners[k, e, 0], corners[k, e, 1], corners[k, e, 2],
-                         corners[k + 1, e, 0], corners[k + 1, e, 1], corners[k + 1, e, 2],
-                         rc4, tmp)
-                chord[k, e, 0] = tmp[0]
-                chord[k, e, 1] = tmp[1]
-                chord[k, e, 2] = tmp[2]
-        if semi_infinite:
-            k = rows - 1
-            for e in range(edges):
-                _semi_infinite_x(px, py, pz, corners[k, e, 0], corners[k, e, 1],
-                                 corners[k, e, 2], rc4, tmp)
-                chord[k, e, 0] = tmp[0]
-                chord[k, e, 1] = tmp[1]
-                chord[k, e, 2] = tmp[2]
-        for k in range(n_rings):
-            for j in range(strips):
-                for d in range(3):
-                    v = span[k, j, d] + chord[k, j + 1, d] - chord[k, j, d]
-                    if k + 1 < rows:
-                        v -= span[k + 1, j, d]
-                    out[p, k, j, d] = v
+    px, py, pz = points[p, 0], points[p, 1], points[p, 2]
+    span = np.empty((rows, strips, 3))
+    chord = np.empty((rows, edges, 3))  # chord[k, e]: c[k, e] -> c[k+1, e]; last row: +inf
+    tmp = np.empty(3)
+    for k in range(rows):
+        for j in range(strips):
+            _segment(px, py, pz, corners[k, j, 0], corners[k, j, 1], corners[k, j, 2],
+                     corners[k, j + 1, 0], corners[k, j + 1, 1], corners[k, j + 1, 2],
+                     rc4, tmp)
+            span[k, j, 0] = tmp[0]
+            span[k, j, 1] = tmp[1]
+            span[k, j, 2] = tmp[2]
+    for k in range(rows - 1):
+        for e in range(edges):
+            _segment(px, py, pz, corners[k, e, 0], corners[k, e, 1], corners[k, e, 2],
+                     corners[k + 1, e, 0], corners[k + 1, e, 1], corners[k + 1, e, 2],
+                     rc4, tmp)
+            chord[k, e, 0] = tmp[0]
+            chord[k, e, 1] = tmp[1]
+            chord[k, e, 2] = tmp[2]
+    if semi_infinite:
+        k = rows - 1
+        for e in range(edges):
+            _semi_infinite_x(px, py, pz, corners[k, e, 0], corners[k, e, 1],
+                             corners[k, e, 2], rc4, tmp)
+            chord[k, e, 0] = tmp[0]
+            chord[k, e, 1] = tmp[1]
+            chord[k, e, 2] = tmp[2]
+    for k in range(n_rings):
+        for j in range(strips):
+            for d in range(3):
+                v = span[k, j, d] + chord[k, j + 1, d] - chord[k, j, d]
+                if k + 1 < rows:
+                    v -= span[k + 1, j, d]
+                out[p, k, j, d] = v
+
+
+@numba.njit(cache=True, parallel=True)
+def _ring_velocities_parallel(points, corners, semi_infinite, rc4, out):
+    for p in numba.prange(points.shape[0]):
+        _point_velocities(p, points, corners, semi_infinite, rc4, out)
+
+
+@numba.njit(cache=True)
+def _ring_velocities_serial(points, corners, semi_infinite, rc4, out):
+    for p in range(points.shape[0]):
+        _point_velocities(p, points, corners, semi_infinite, rc4, out)
+
+
+# Segment evaluations of one call above which the field points are shared among threads.
+# Below it the threads' start and join cost more than they save: on the 2-core machine, with
+# other processes running (load 3.7), a parallel call of the 20 x 3 or 60 x 5 lattice waited
+# ~8 ms for its threads whatever its size (lattice step 24 ms against 0.7 ms and 8.5 ms
+# serial; issue 14). 2e6 evaluations are ~50 ms of serial work.
+PARALLEL_MIN_SEGMENTS = 2_000_000
 
 
 def ring_velocities(
@@ -191,5 +212,8 @@ def ring_velocities(
         raise ValueError(f"corners: must have shape (R, E, 3) with E >= 2 (got {c.shape})")
     rings = c.shape[0] if semi_infinite else c.shape[0] - 1
     out = np.empty((pts.shape[0], rings, c.shape[1] - 1, 3))
-    _ring_velocities(pts, c, bool(semi_infinite), float(core) ** 4, out)
+    segments = c.shape[0] * (c.shape[1] - 1) + c.shape[0] * c.shape[1]
+    kernel = (_ring_velocities_parallel if pts.shape[0] * segments >= PARALLEL_MIN_SEGMENTS
+              else _ring_velocities_serial)
+    kernel(pts, c, bool(semi_infinite), float(core) ** 4, out)
     return out
