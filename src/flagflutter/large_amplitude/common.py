@@ -95,6 +95,15 @@ class Stations:
         d = np.stack([-np.sin(th), np.cos(th)])  # (2, m, p)
         return self.s[None, None, :] * np.einsum("imp,dmp,p->idm", self.psi, d, self.w)
 
+    def kinematics(self, a: Array) -> tuple[Array, Array, Array]:
+        """:meth:`positions`, :meth:`angle` and :meth:`jacobian` at once (theta(s u) once)."""
+        th = np.einsum("i,imp->mp", a, self.psi)
+        cos, sin = np.cos(th), np.sin(th)
+        pos = self.s[None, :] * np.stack([cos @ self.w, sin @ self.w])
+        d = np.stack([-sin, cos])
+        jac = self.s[None, None, :] * np.einsum("imp,dmp,p->idm", self.psi, d, self.w)
+        return pos, a @ self.psi_s, jac
+
 
 class LinearStations:
     """Small-slope kinematics at the stations: r = (s, sum a_i phi_i(s)), theta = w'.
@@ -120,6 +129,10 @@ class LinearStations:
         out = np.zeros((self.phi.shape[0], 2, self.s.size))
         out[:, 1] = self.phi
         return out
+
+    def kinematics(self, a: Array) -> tuple[Array, Array, Array]:
+        """:meth:`positions`, :meth:`angle` and :meth:`jacobian` at once."""
+        return self.positions(a), self.angle(a), self.jacobian(a)
 
 
 def check_run(speed: float, duration: float) -> None:

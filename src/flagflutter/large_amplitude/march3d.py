@@ -84,16 +84,20 @@ class Plate3D:
         self.st_v = kind(model, (self.xi_v[self.on_v] - self.l0) / self.length)
         self.st_c = kind(model, (self.xi_c[self.on_c] - self.l0) / self.length)
         self.st_te = kind(model, np.array([1.0]))
+        # all of them in one set (ring stations, collocation points, trailing edge): the
+        # kinematics of a state evaluated once per call (issue 14)
+        self.st_all = kind(model, np.concatenate([self.st_v.s, self.st_c.s, [1.0]]))
+        nv, nc = int(self.on_v.sum()), int(self.on_c.sum())
+        self._cut_v, self._cut_c = slice(0, nv), slice(nv, nv + nc)
 
-    def _place(self, xi, on, st, a, v, tau):
+    def _place(self, xi, on, kin, v, tau):
+        r, th, jac = kin
         pos = np.stack([xi, np.zeros_like(xi)], axis=1)
         nrm = np.tile([0.0, 1.0], (xi.size, 1))
         vel = np.zeros_like(pos)
-        r = st.positions(a)
         pos[on, 0] = self.l0 + self.length * r[0]
         pos[on, 1] = self.length * r[1]
-        th = st.angle(a)
-        vel[on] = (self.length / tau) * np.einsum("idm,i->md", st.jacobian(a), v)
+        vel[on] = (self.length / tau) * np.einsum("idm,i->md", jac, v)
         if self.paper_downwash:  # Eq. 23: U dw/ds + dw/dt, vertical motion only
             slope = th if self.linear else np.sin(th)  # the plate's own dw/ds
             nrm[on] = np.stack([-slope, np.ones_like(th)], axis=1)
@@ -104,9 +108,11 @@ class Plate3D:
 
     def body(self, a: Array, v: Array, tau: float) -> BodyPoints:
         """The surface at coordinates a moving at d a / d(t/tau) = v."""
-        pv, nv, vv = self._place(self.xi_v, self.on_v, self.st_v, a, v, tau)
-        pc, nc, vc = self._place(self.xi_c, self.on_c, self.st_c, a, v, tau)
-        te = self.st_te.positions(a)[:, 0]
+        r, th, jac = self.st_all.kinematics(a)
+        cv, cc = self._cut_v, self._cut_c
+        pv, nv, vv = self._place(self.xi_v, self.on_v, (r[:, cv], th[cv], jac[:, :, cv]), v, tau)
+        pc, nc, vc = self._place(self.xi_c, self.on_c, (r[:, cc], th[cc], jac[:, :, cc]), v, tau)
+        te = r[:, -1]
         last = np.array([self.l0 + self.length * te[0] + 0.25 * self.dx,
                          self.length * te[1]])
         return BodyPoints(np.vstack([pv, last[None]]), pc, nc, nv, vc, vv)
@@ -118,8 +124,9 @@ class Plate3D:
         fv, fc = force_vortex[self.on_v], force_colloc[self.on_c]
         if self.paper_loads:  # Eq. 5: the pressure load acts vertically
             fv, fc = fv * [0.0, 1.0], fc * [0.0, 1.0]
-        q = np.einsum("idk,kd->i", self.st_v.jacobian(a), fv)
-        q += np.einsum("idk,kd->i", self.st_c.jacobian(a), fc)
+        jac = self.st_all.jacobian(a)
+        q = np.einsum("idk,kd->i", jac[:, :, self._cut_v], fv)
+        q += np.einsum("idk,kd->i", jac[:, :, self._cut_c], fc)
         return scale * q
 
     def tip(self, a: Array) -> Array:
