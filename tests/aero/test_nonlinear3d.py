@@ -76,6 +76,28 @@ def test_ring_kernel_serial_and_parallel_paths_agree_bitwise(semi_infinite: bool
                                                   core=0.05))
 
 
+@pytest.mark.parametrize(("semi_infinite", "core"), [(False, 0.0), (True, 0.0), (True, 0.01)])
+def test_spanwise_uniform_kernel_equals_the_general_one(semi_infinite: bool, core: float) -> None:
+    # issue 14: the kernel that evaluates each strip offset once must give the same velocities
+    # as the general kernel on the same spanwise-uniform grid and points (round-off only)
+    from flagflutter.aero.nonlinear.ring_kernel import ring_velocities_uniform
+
+    stations = np.stack([np.linspace(0.0, 0.3, 12), 0.03 * np.sin(np.linspace(0, 4, 12))], 1)
+    y_edges = np.linspace(-0.05, 0.05, 6)
+    xz = np.stack([np.linspace(0.01, 0.33, 9), 0.02 * np.cos(np.linspace(0, 4, 9))], 1)
+    centres = 0.5 * (y_edges[:-1] + y_edges[1:])[:3]
+    corners = np.empty((12, 6, 3))
+    corners[..., 0], corners[..., 1] = stations[:, 0, None], y_edges[None]
+    corners[..., 2] = stations[:, 1, None]
+    points = np.empty((9, 3, 3))
+    points[..., 0], points[..., 1] = xz[:, 0, None], centres[None]
+    points[..., 2] = xz[:, 1, None]
+    ref = ring_velocities(points.reshape(-1, 3), corners, semi_infinite=semi_infinite, core=core)
+    got = ring_velocities_uniform(stations, y_edges, xz, 3, semi_infinite=semi_infinite,
+                                  core=core)
+    assert np.max(np.abs(got - ref)) <= 1e-14 * np.max(np.abs(ref))
+
+
 def test_square_ring_centre_velocity_closed_form() -> None:
     a = 0.3
     corners = np.zeros((2, 2, 3))

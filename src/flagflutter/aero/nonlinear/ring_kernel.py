@@ -37,7 +37,7 @@ import numba
 import numpy as np
 from numpy.typing import NDArray
 
-__all__ = ["ring_velocities"]
+__all__ = ["ring_velocities", "ring_velocities_uniform"]
 
 _INV_FOUR_PI = 1.0 / (4.0 * math.pi)
 _EPS_REL = 1e-12  # relative line distance under which a core-free segment induces nothing
@@ -216,4 +216,93 @@ def ring_velocities(
     kernel = (_ring_velocities_parallel if pts.shape[0] * segments >= PARALLEL_MIN_SEGMENTS
               else _ring_velocities_serial)
     kernel(pts, c, bool(semi_infinite), float(core) ** 4, out)
+    return out
+
+
+@numba.njit(cache=True)
+def _uniform_velocities(stations, y0, strip, points, yc0, n_y, semi_infinite, rc4, out):
+    rows = stations.shape[0]
+    strips = out.shape[2]
+    n_rings = rows if semi_infinite else rows - 1
+    n_q = strips + n_y  # virtual edges q = -(n_y - 1) .. strips, y = y0 + q strip
+    span = np.empty((rows, n_q - 1, 3))
+    chord = np.empty((rows, n_q, 3))
+    tmp = np.empty(3)
+    for kp in range(points.shape[0]):
+        px, pz = points[kp, 0], points[kp, 1]
+        for k in range(rows):
+            ax, az = stations[k, 0], stations[k, 1]
+            for q in range(n_q - 1):
+                ya = y0 + (q - (n_y - 1)) * strip - yc0
+                _segment(px, 0.0, pz, ax, ya, az, ax, ya + strip, az, rc4, tmp)
+                span[k, q, 0] = tmp[0]
+                span[k, q, 1] = tmp[1]
+                span[k, q, 2] = tmp[2]
+        for k in range(rows - 1):
+            ax, az = stations[k, 0], stations[k, 1]
+            bx, bz = stations[k + 1, 0], stations[k + 1, 1]
+            for q in range(n_q):
+                ya = y0 + (q - (n_y - 1)) * strip - yc0
+                _segment(px, 0.0, pz, ax, ya, az, bx, ya, bz, rc4, tmp)
+                chord[k, q, 0] = tmp[0]
+                chord[k, q, 1] = tmp[1]
+                chord[k, q, 2] = tmp[2]
+        if semi_infinite:
+            k = rows - 1
+            for q in range(n_q):
+                ya = y0 + (q - (n_y - 1)) * strip - yc0
+                _semi_infinite_x(px, 0.0, pz, stations[k, 0], ya, stations[k, 1], rc4, tmp)
+                chord[k, q, 0] = tmp[0]
+                chord[k, q, 1] = tmp[1]
+                chord[k, q, 2] = tmp[2]
+        for h in range(n_y):
+            p = kp * n_y + h
+            for k in range(n_rings):
+                for j in range(strips):
+                    q = j - h + n_y - 1  # strip j seen from point h = virtual strip q from 0
+                    for d in range(3):
+                        v = span[k, q, d] + chord[k, q + 1, d] - chord[k, q, d]
+                        if k + 1 < rows:
+                            v -= span[k + 1, q, d]
+                        out[p, k, j, d] = v
+
+
+def ring_velocities_uniform(
+    stations: NDArray[np.float64],
+    y_edges: NDArray[np.float64],
+    points: NDArray[np.float64],
+    n_points_y: int,
+    *,
+    semi_infinite: bool = False,
+    core: float = 0.0,
+) -> NDArray[np.float64]:
+    """:func:`ring_velocities` of a spanwise-uniform grid at the centres of its first strips.
+
+    The grid's corners are ``(stations[k, 0], y_edges[e], stations[k, 1])`` with equally
+    spaced ``y_edges``; the field points are ``(points[i, 0], yc_h, points[i, 1])`` at the
+    centres ``yc_h`` of strips ``h = 0 .. n_points_y - 1``, chord-major (point ``i * n_y + h``).
+    A segment's velocity then depends on the strip offset only, so each offset is evaluated
+    once per chordwise point: ``(E + n_y - 1)`` segments a station instead of ``n_y (2 E - 1)``
+    (the 60 x 5 lattice at its 3 half-span points: 2.2 times fewer; issue 14). Equal to
+    :func:`ring_velocities` on the same points to round-off.
+
+    Returns
+    -------
+    ndarray, shape (len(points) * n_points_y, n_rings, E - 1, 3)
+    """
+    st = np.ascontiguousarray(stations, dtype=np.float64)
+    ye = np.asarray(y_edges, dtype=np.float64)
+    pts = np.ascontiguousarray(points, dtype=np.float64)
+    strips = ye.size - 1
+    if st.ndim != 2 or st.shape[1] != 2 or st.shape[0] < (1 if semi_infinite else 2) or strips < 1:
+        raise ValueError(f"stations: must have shape (R, 2) (got {st.shape})")
+    strip = (ye[-1] - ye[0]) / strips
+    if not np.allclose(np.diff(ye), strip, rtol=1e-12, atol=0.0):
+        raise ValueError("y_edges: must be equally spaced")
+    if not 1 <= n_points_y <= strips:
+        raise ValueError(f"n_points_y: must be in 1..{strips} (got {n_points_y})")
+    rings = st.shape[0] if semi_infinite else st.shape[0] - 1
+    out = np.empty((pts.shape[0] * n_points_y, rings, strips, 3))
+    _uniform_velocities(st, float(ye[0]), float(strip), pts, float(ye[0] + 0.5 * strip),
+                        int(n_points_y), bool(semi_infinite), float(core) ** 4, out)
     return out
