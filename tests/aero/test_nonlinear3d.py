@@ -96,6 +96,27 @@ def test_spanwise_uniform_kernel_equals_the_general_one(semi_infinite: bool, cor
     got = ring_velocities_uniform(stations, y_edges, xz, 3, semi_infinite=semi_infinite,
                                   core=core)
     assert np.max(np.abs(got - ref)) <= 1e-14 * np.max(np.abs(ref))
+    # the fused forms the lattice uses: induced velocity of given strengths, and the folded
+    # normal-velocity matrix (half-span unknowns) -- same sums in another order: round-off
+    from flagflutter.aero.nonlinear.ring_kernel import (
+        ring_induced_uniform,
+        ring_normal_influence_uniform,
+    )
+
+    rng = np.random.default_rng(7)
+    gamma = rng.standard_normal(ref.shape[1:3])
+    induced = ring_induced_uniform(stations, y_edges, xz, 3, gamma,
+                                   semi_infinite=semi_infinite, core=core)
+    want = np.einsum("pkjd,kj->pd", ref, gamma)
+    assert np.max(np.abs(induced - want)) <= 1e-13 * np.max(np.abs(want))
+    if not semi_infinite and core == 0.0:
+        normals = rng.standard_normal((27, 3))
+        fold = np.array([0, 1, 2, 1, 0])
+        matrix = ring_normal_influence_uniform(stations, y_edges, xz, 3, normals, fold, 3)
+        want = np.zeros(matrix.shape)
+        for j, u in enumerate(fold):
+            want[:, :, u] += np.einsum("pkd,pd->pk", ref[:, :, j], normals)
+        assert np.max(np.abs(matrix - want)) <= 1e-13 * np.max(np.abs(want))
 
 
 def test_square_ring_centre_velocity_closed_form() -> None:

@@ -37,7 +37,12 @@ import numba
 import numpy as np
 from numpy.typing import NDArray
 
-__all__ = ["ring_velocities", "ring_velocities_uniform"]
+__all__ = [
+    "ring_induced_uniform",
+    "ring_normal_influence_uniform",
+    "ring_velocities",
+    "ring_velocities_uniform",
+]
 
 _INV_FOUR_PI = 1.0 / (4.0 * math.pi)
 _EPS_REL = 1e-12  # relative line distance under which a core-free segment induces nothing
@@ -219,52 +224,149 @@ def ring_velocities(
     return out
 
 
+@numba.njit(cache=True, inline="always")
+def _offset_tables(px, pz, stations, y0, strip, yc0, n_y, semi_infinite, rc4, span, chord, tmp):
+    """Segment velocities at (px, yc0, pz) of every strip offset: span[k, q] the spanwise
+    segment of station k on virtual strip q, chord[k, q] the chordwise one on virtual edge q
+    (y = y0 + (q - n_y + 1) strip); the last station's legs to +infinity if semi-infinite."""
+    rows, n_q = stations.shape[0], chord.shape[1]
+    for k in range(rows):
+        ax, az = stations[k, 0], stations[k, 1]
+        for q in range(n_q - 1):
+            ya = y0 + (q - (n_y - 1)) * strip - yc0
+            _segment(px, 0.0, pz, ax, ya, az, ax, ya + strip, az, rc4, tmp)
+            span[k, q, 0] = tmp[0]
+            span[k, q, 1] = tmp[1]
+            span[k, q, 2] = tmp[2]
+    for k in range(rows - 1):
+        ax, az = stations[k, 0], stations[k, 1]
+        bx, bz = stations[k + 1, 0], stations[k + 1, 1]
+        for q in range(n_q):
+            ya = y0 + (q - (n_y - 1)) * strip - yc0
+            _segment(px, 0.0, pz, ax, ya, az, bx, ya, bz, rc4, tmp)
+            chord[k, q, 0] = tmp[0]
+            chord[k, q, 1] = tmp[1]
+            chord[k, q, 2] = tmp[2]
+    if semi_infinite:
+        k = rows - 1
+        for q in range(n_q):
+            ya = y0 + (q - (n_y - 1)) * strip - yc0
+            _semi_infinite_x(px, 0.0, pz, stations[k, 0], ya, stations[k, 1], rc4, tmp)
+            chord[k, q, 0] = tmp[0]
+            chord[k, q, 1] = tmp[1]
+            chord[k, q, 2] = tmp[2]
+
+
+@numba.njit(cache=True, inline="always")
+def _ring(span, chord, k, q, d, rows):
+    """Ring (k, virtual strip q), component d, from the offset tables."""
+    v = span[k, q, d] + chord[k, q + 1, d] - chord[k, q, d]
+    if k + 1 < rows:
+        v -= span[k + 1, q, d]
+    return v
+
+
 @numba.njit(cache=True)
 def _uniform_velocities(stations, y0, strip, points, yc0, n_y, semi_infinite, rc4, out):
-    rows = stations.shape[0]
-    strips = out.shape[2]
-    n_rings = rows if semi_infinite else rows - 1
-    n_q = strips + n_y  # virtual edges q = -(n_y - 1) .. strips, y = y0 + q strip
-    span = np.empty((rows, n_q - 1, 3))
-    chord = np.empty((rows, n_q, 3))
+    rows, strips = stations.shape[0], out.shape[2]
+    span = np.empty((rows, strips + n_y - 1, 3))
+    chord = np.empty((rows, strips + n_y, 3))
     tmp = np.empty(3)
     for kp in range(points.shape[0]):
-        px, pz = points[kp, 0], points[kp, 1]
-        for k in range(rows):
-            ax, az = stations[k, 0], stations[k, 1]
-            for q in range(n_q - 1):
-                ya = y0 + (q - (n_y - 1)) * strip - yc0
-                _segment(px, 0.0, pz, ax, ya, az, ax, ya + strip, az, rc4, tmp)
-                span[k, q, 0] = tmp[0]
-                span[k, q, 1] = tmp[1]
-                span[k, q, 2] = tmp[2]
-        for k in range(rows - 1):
-            ax, az = stations[k, 0], stations[k, 1]
-            bx, bz = stations[k + 1, 0], stations[k + 1, 1]
-            for q in range(n_q):
-                ya = y0 + (q - (n_y - 1)) * strip - yc0
-                _segment(px, 0.0, pz, ax, ya, az, bx, ya, bz, rc4, tmp)
-                chord[k, q, 0] = tmp[0]
-                chord[k, q, 1] = tmp[1]
-                chord[k, q, 2] = tmp[2]
-        if semi_infinite:
-            k = rows - 1
-            for q in range(n_q):
-                ya = y0 + (q - (n_y - 1)) * strip - yc0
-                _semi_infinite_x(px, 0.0, pz, stations[k, 0], ya, stations[k, 1], rc4, tmp)
-                chord[k, q, 0] = tmp[0]
-                chord[k, q, 1] = tmp[1]
-                chord[k, q, 2] = tmp[2]
+        _offset_tables(points[kp, 0], points[kp, 1], stations, y0, strip, yc0, n_y,
+                       semi_infinite, rc4, span, chord, tmp)
         for h in range(n_y):
-            p = kp * n_y + h
-            for k in range(n_rings):
+            for k in range(out.shape[1]):
                 for j in range(strips):
                     q = j - h + n_y - 1  # strip j seen from point h = virtual strip q from 0
                     for d in range(3):
-                        v = span[k, q, d] + chord[k, q + 1, d] - chord[k, q, d]
-                        if k + 1 < rows:
-                            v -= span[k + 1, q, d]
-                        out[p, k, j, d] = v
+                        out[kp * n_y + h, k, j, d] = _ring(span, chord, k, q, d, rows)
+
+
+@numba.njit(cache=True)
+def _uniform_induced(stations, y0, strip, points, yc0, n_y, semi_infinite, rc4, gamma, out):
+    """out[p] = sum_kj gamma[k, j] v_kj(p), (P, 3)."""
+    rows, strips = stations.shape[0], gamma.shape[1]
+    span = np.empty((rows, strips + n_y - 1, 3))
+    chord = np.empty((rows, strips + n_y, 3))
+    tmp = np.empty(3)
+    for kp in range(points.shape[0]):
+        _offset_tables(points[kp, 0], points[kp, 1], stations, y0, strip, yc0, n_y,
+                       semi_infinite, rc4, span, chord, tmp)
+        for h in range(n_y):
+            for d in range(3):
+                acc = 0.0
+                for k in range(gamma.shape[0]):
+                    for j in range(strips):
+                        acc += gamma[k, j] * _ring(span, chord, k, j - h + n_y - 1, d, rows)
+                out[kp * n_y + h, d] = acc
+
+
+@numba.njit(cache=True)
+def _uniform_normal(stations, y0, strip, points, yc0, n_y, rc4, normals, fold, out):
+    """out[p, k, fold[j]] += n_p . v_kj(p), (P, rings, unknowns), closed rings."""
+    rows, strips = stations.shape[0], fold.shape[0]
+    span = np.empty((rows, strips + n_y - 1, 3))
+    chord = np.empty((rows, strips + n_y, 3))
+    tmp = np.empty(3)
+    out[:] = 0.0
+    for kp in range(points.shape[0]):
+        _offset_tables(points[kp, 0], points[kp, 1], stations, y0, strip, yc0, n_y,
+                       False, rc4, span, chord, tmp)
+        for h in range(n_y):
+            p = kp * n_y + h
+            nx, ny, nz = normals[p, 0], normals[p, 1], normals[p, 2]
+            for k in range(rows - 1):
+                for j in range(strips):
+                    q = j - h + n_y - 1
+                    vn = (nx * (span[k, q, 0] + chord[k, q + 1, 0] - chord[k, q, 0]
+                                - span[k + 1, q, 0])
+                          + ny * (span[k, q, 1] + chord[k, q + 1, 1] - chord[k, q, 1]
+                                  - span[k + 1, q, 1])
+                          + nz * (span[k, q, 2] + chord[k, q + 1, 2] - chord[k, q, 2]
+                                  - span[k + 1, q, 2]))
+                    out[p, k, fold[j]] += vn
+
+
+def _uniform_args(stations, y_edges, points, n_points_y, semi_infinite):
+    st = np.ascontiguousarray(stations, dtype=np.float64)
+    ye = np.asarray(y_edges, dtype=np.float64)
+    pts = np.ascontiguousarray(points, dtype=np.float64)
+    strips = ye.size - 1
+    if st.ndim != 2 or st.shape[1] != 2 or st.shape[0] < (1 if semi_infinite else 2) or strips < 1:
+        raise ValueError(f"stations: must have shape (R, 2) (got {st.shape})")
+    strip = (ye[-1] - ye[0]) / strips
+    if float(np.max(np.abs(np.diff(ye) - strip))) > 1e-12 * abs(strip):
+        raise ValueError("y_edges: must be equally spaced")
+    if not 1 <= n_points_y <= strips:
+        raise ValueError(f"n_points_y: must be in 1..{strips} (got {n_points_y})")
+    return st, float(ye[0]), float(strip), pts, float(ye[0] + 0.5 * strip), int(n_points_y)
+
+
+def ring_induced_uniform(stations, y_edges, points, n_points_y, gamma, *,
+                         semi_infinite: bool = False, core: float = 0.0) -> NDArray[np.float64]:
+    """Velocity ``sum_kj gamma[k, j] v_kj`` induced by a spanwise-uniform grid of strengths
+    ``gamma`` (rings, E - 1) at the points of :func:`ring_velocities_uniform`, shape (P, 3)."""
+    args = _uniform_args(stations, y_edges, points, n_points_y, semi_infinite)
+    g = np.ascontiguousarray(gamma, dtype=np.float64)
+    rings = args[0].shape[0] if semi_infinite else args[0].shape[0] - 1
+    if g.shape != (rings, np.asarray(y_edges).size - 1):
+        raise ValueError(f"gamma: must have shape ({rings}, E - 1) (got {g.shape})")
+    out = np.empty((args[3].shape[0] * args[5], 3))
+    _uniform_induced(*args, bool(semi_infinite), float(core) ** 4, g, out)
+    return out
+
+
+def ring_normal_influence_uniform(stations, y_edges, points, n_points_y, normals, fold,
+                                  unknowns: int) -> NDArray[np.float64]:
+    """Normal velocity ``n_p . v_kj`` of the closed rings of a spanwise-uniform grid, summed
+    over the strips j of each unknown ``fold[j]``: shape (P, rings, unknowns)."""
+    args = _uniform_args(stations, y_edges, points, n_points_y, False)
+    nrm = np.ascontiguousarray(normals, dtype=np.float64)
+    fl = np.ascontiguousarray(fold, dtype=np.int64)
+    out = np.empty((args[3].shape[0] * args[5], args[0].shape[0] - 1, int(unknowns)))
+    _uniform_normal(*args, 0.0, nrm, fl, out)
+    return out
 
 
 def ring_velocities_uniform(
@@ -290,19 +392,9 @@ def ring_velocities_uniform(
     -------
     ndarray, shape (len(points) * n_points_y, n_rings, E - 1, 3)
     """
-    st = np.ascontiguousarray(stations, dtype=np.float64)
-    ye = np.asarray(y_edges, dtype=np.float64)
-    pts = np.ascontiguousarray(points, dtype=np.float64)
-    strips = ye.size - 1
-    if st.ndim != 2 or st.shape[1] != 2 or st.shape[0] < (1 if semi_infinite else 2) or strips < 1:
-        raise ValueError(f"stations: must have shape (R, 2) (got {st.shape})")
-    strip = (ye[-1] - ye[0]) / strips
-    if not np.allclose(np.diff(ye), strip, rtol=1e-12, atol=0.0):
-        raise ValueError("y_edges: must be equally spaced")
-    if not 1 <= n_points_y <= strips:
-        raise ValueError(f"n_points_y: must be in 1..{strips} (got {n_points_y})")
+    args = _uniform_args(stations, y_edges, points, n_points_y, semi_infinite)
+    st, strips = args[0], np.asarray(y_edges).size - 1
     rings = st.shape[0] if semi_infinite else st.shape[0] - 1
-    out = np.empty((pts.shape[0] * n_points_y, rings, strips, 3))
-    _uniform_velocities(st, float(ye[0]), float(strip), pts, float(ye[0] + 0.5 * strip),
-                        int(n_points_y), bool(semi_infinite), float(core) ** 4, out)
+    out = np.empty((args[3].shape[0] * n_points_y, rings, strips, 3))
+    _uniform_velocities(*args, bool(semi_infinite), float(core) ** 4, out)
     return out

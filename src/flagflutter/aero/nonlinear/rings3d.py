@@ -72,7 +72,11 @@ import numpy as np
 import scipy.linalg as sla
 from numpy.typing import NDArray
 
-from flagflutter.aero.nonlinear.ring_kernel import ring_velocities, ring_velocities_uniform
+from flagflutter.aero.nonlinear.ring_kernel import (
+    ring_induced_uniform,
+    ring_normal_influence_uniform,
+    ring_velocities,
+)
 from flagflutter.errors import InputError
 
 __all__ = ["BodyPoints", "Loads3D", "RingSheet3D", "RingState", "Wake3DOptions"]
@@ -277,15 +281,16 @@ class RingSheet3D:
         out[:, :, 2] = xz[:, 1, None]
         return out.reshape(-1, 3)
 
-    def _influence(self, xz: Array, corners: Array, semi_infinite: bool = False) -> Array:
-        """Ring velocities (k * half, rings, m, 3) at the half-span strip centres of stations
-        xz (k, 2) from a corner grid, by the spanwise-uniform kernel when the grid is uniform
-        (the body always, a prescribed wake always: issue 14), else the general one."""
-        core = self.wake.core if semi_infinite else 0.0
-        if semi_infinite and self.wake.free:
-            return ring_velocities(self._points(xz), corners, semi_infinite=True, core=core)
-        return ring_velocities_uniform(corners[:, 0, [0, 2]], self.y_edges, xz, self.half,
-                                       semi_infinite=semi_infinite, core=core)
+    def _wake_velocity(self, xz: Array, corners: Array, gamma: Array) -> Array:
+        """Wake-induced velocity (k * half, 3) at the half-span strip centres of stations xz
+        (k, 2): by the spanwise-uniform kernel for a prescribed wake (issue 14), else the
+        general one (a free wake's corners are not spanwise uniform)."""
+        if self.wake.free:
+            return np.einsum("pkjd,kj->pd", ring_velocities(self._points(xz), corners,
+                                                            semi_infinite=True,
+                                                            core=self.wake.core), gamma)
+        return ring_induced_uniform(corners[:, 0, [0, 2]], self.y_edges, xz, self.half, gamma,
+                                    semi_infinite=True, core=self.wake.core)
 
     @cached_property
     def _fold_matrix(self) -> Array:
@@ -385,10 +390,11 @@ class RingSheet3D:
             n3 = np.zeros((n, half, 3))
             n3[:, :, 0], n3[:, :, 2] = nc[:, 0, None], nc[:, 1, None]
             lattice_normal = n3.reshape(-1, 3)
-            aic = self._normal_influence(self._influence(colloc, corners), lattice_normal)
-            v_wake_c = np.einsum("pkjd,kj->pd",
-                                 self._influence(colloc, wake_corners, semi_infinite=True),
-                                 wake_gamma)
+            # the body's spanwise-uniform grid: each strip offset once (issue 14)
+            aic = ring_normal_influence_uniform(stations, self.y_edges, colloc, half,
+                                                lattice_normal, self.fold, half)
+            aic = aic.reshape(n * half, n * half)
+            v_wake_c = self._wake_velocity(colloc, wake_corners, wake_gamma)
             lu = sla.lu_factor(aic)
         # exact relative normal velocity of the surface, at the half-span collocation points
         rel = np.repeat(u_inf[[0, 2]][None, :] - vsc, half, axis=0)  # (P, 2) in (x, z)
@@ -408,9 +414,7 @@ class RingSheet3D:
             vt = np.full((n, half), self.speed)
             spanwise = np.zeros((n, half))
         else:
-            v_wake_v = np.einsum("pkjd,kj->pd",
-                                 self._influence(corners[:-1, 0, [0, 2]], wake_corners,
-                                                 semi_infinite=True), wake_gamma)
+            v_wake_v = self._wake_velocity(stations[:-1], wake_corners, wake_gamma)
             v_rel = (v_wake_v[:, [0, 2]] + u_inf[[0, 2]][None, :]
                      - np.repeat(vsv, half, axis=0)).reshape(n, half, 2)
             vt = np.einsum("khd,kd->kh", v_rel, tau)
