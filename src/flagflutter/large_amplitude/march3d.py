@@ -305,7 +305,9 @@ def march_large_amplitude_3d(
     jac = None
     refresh = 0
     for k in range(1, steps + 1):
-        if len(history) >= 3:  # quadratic extrapolation of v_m
+        if len(history) >= 4:  # cubic extrapolation of v_m (issue 14: fewer iterations)
+            vm = 4.0 * history[-1] - 6.0 * history[-2] + 4.0 * history[-3] - history[-4]
+        elif len(history) >= 3:  # quadratic
             vm = 3.0 * history[-1] - 3.0 * history[-2] + history[-3]
         else:
             vm = history[-1].copy()
@@ -344,7 +346,7 @@ def march_large_amplitude_3d(
         if stopped:
             break
         a, p, v = a + h * vm, p1, v1  # the accepted v_m was the last one evaluated
-        history = (history + [vm.copy()])[-3:]
+        history = (history + [vm.copy()])[-4:]
         state = new
         done = k
         tip_w = float(plate.tip(a)[1])
