@@ -27,6 +27,14 @@ combines them, so a ring costs two segment evaluations. Loops over the field poi
 parallel (numba ``prange``) only for calls of at least ``PARALLEL_MIN_SEGMENTS`` segment
 evaluations; smaller ones (every lattice of the package's cases) run on one thread, which is
 faster there, and much faster on a loaded machine.
+
+Spanwise-uniform grids (every strip the same chordwise section, equally spaced strips: the
+package's body always, a prescribed wake always) seen from strip centres have influences that
+depend on the strip offset only: :func:`ring_velocities_uniform` evaluates each offset once per
+chordwise point, and its fused forms give what the lattice needs without the (P, rings, m, 3)
+array -- :func:`ring_normal_influence_uniform` the normal-velocity matrix with mirrored strips
+folded into their half-span unknowns, :func:`ring_induced_uniform` the velocity induced by
+rings of given strengths (issue 14).
 """
 
 from __future__ import annotations
