@@ -57,6 +57,68 @@ def test_ring_kernel_equals_segment_sums_on_a_warped_grid(semi_infinite: bool) -
     assert np.max(np.abs(got - ref)) <= 1e-13 * np.max(np.abs(ref))
 
 
+@pytest.mark.parametrize("semi_infinite", [False, True])
+def test_ring_kernel_serial_and_parallel_paths_agree_bitwise(semi_infinite: bool) -> None:
+    # issue 14: small calls run on one thread; both paths evaluate each field point alone, in
+    # the same order, so they must give the same bits (any difference would be a race)
+    from flagflutter.aero.nonlinear import ring_kernel
+
+    rng = np.random.default_rng(5)
+    corners = rng.standard_normal((7, 4, 3))
+    points = rng.standard_normal((40, 3))
+    args = (points, corners, semi_infinite, 0.05**4)
+    shape = (40, 7 if semi_infinite else 6, 3, 3)
+    serial, parallel = np.empty(shape), np.empty(shape)
+    ring_kernel._ring_velocities_serial(*args, serial)
+    ring_kernel._ring_velocities_parallel(*args, parallel)
+    assert np.array_equal(serial, parallel)
+    assert np.array_equal(serial, ring_velocities(points, corners, semi_infinite=semi_infinite,
+                                                  core=0.05))
+
+
+@pytest.mark.parametrize(("semi_infinite", "core"), [(False, 0.0), (True, 0.0), (True, 0.01)])
+def test_spanwise_uniform_kernel_equals_the_general_one(semi_infinite: bool, core: float) -> None:
+    # issue 14: the kernel that evaluates each strip offset once must give the same velocities
+    # as the general kernel on the same spanwise-uniform grid and points (round-off only)
+    from flagflutter.aero.nonlinear.ring_kernel import ring_velocities_uniform
+
+    stations = np.stack([np.linspace(0.0, 0.3, 12), 0.03 * np.sin(np.linspace(0, 4, 12))], 1)
+    y_edges = np.linspace(-0.05, 0.05, 6)
+    xz = np.stack([np.linspace(0.01, 0.33, 9), 0.02 * np.cos(np.linspace(0, 4, 9))], 1)
+    centres = 0.5 * (y_edges[:-1] + y_edges[1:])[:3]
+    corners = np.empty((12, 6, 3))
+    corners[..., 0], corners[..., 1] = stations[:, 0, None], y_edges[None]
+    corners[..., 2] = stations[:, 1, None]
+    points = np.empty((9, 3, 3))
+    points[..., 0], points[..., 1] = xz[:, 0, None], centres[None]
+    points[..., 2] = xz[:, 1, None]
+    ref = ring_velocities(points.reshape(-1, 3), corners, semi_infinite=semi_infinite, core=core)
+    got = ring_velocities_uniform(stations, y_edges, xz, 3, semi_infinite=semi_infinite,
+                                  core=core)
+    assert np.max(np.abs(got - ref)) <= 1e-14 * np.max(np.abs(ref))
+    # the fused forms the lattice uses: induced velocity of given strengths, and the folded
+    # normal-velocity matrix (half-span unknowns) -- same sums in another order: round-off
+    from flagflutter.aero.nonlinear.ring_kernel import (
+        ring_induced_uniform,
+        ring_normal_influence_uniform,
+    )
+
+    rng = np.random.default_rng(7)
+    gamma = rng.standard_normal(ref.shape[1:3])
+    induced = ring_induced_uniform(stations, y_edges, xz, 3, gamma,
+                                   semi_infinite=semi_infinite, core=core)
+    want = np.einsum("pkjd,kj->pd", ref, gamma)
+    assert np.max(np.abs(induced - want)) <= 1e-13 * np.max(np.abs(want))
+    if not semi_infinite and core == 0.0:
+        normals = rng.standard_normal((27, 3))
+        fold = np.array([0, 1, 2, 1, 0])
+        matrix = ring_normal_influence_uniform(stations, y_edges, xz, 3, normals, fold, 3)
+        want = np.zeros(matrix.shape)
+        for j, u in enumerate(fold):
+            want[:, :, u] += np.einsum("pkd,pd->pk", ref[:, :, j], normals)
+        assert np.max(np.abs(matrix - want)) <= 1e-13 * np.max(np.abs(want))
+
+
 def test_square_ring_centre_velocity_closed_form() -> None:
     a = 0.3
     corners = np.zeros((2, 2, 3))
