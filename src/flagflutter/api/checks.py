@@ -72,7 +72,7 @@ def reject(given: Mapping[str, Any], rule: str) -> None:
             raise InputError(f"{name}: {rule} (got {value!r})", field=name)
 
 
-def speed_list(speeds: str | Sequence[float]) -> list[float]:
+def speed_list(speeds: str | Sequence[float], option: str = "speeds") -> list[float]:
     """The speeds of a sweep, m/s, from ``"START:STOP:STEP"``, ``"U1,U2,..."`` or numbers.
 
     Parameters
@@ -80,6 +80,8 @@ def speed_list(speeds: str | Sequence[float]) -> list[float]:
     speeds
         ``"28:32:1"`` (STOP included within round-off), a comma list ``"28,30.5"``, or a
         sequence of numbers (kept in the order given).
+    option
+        The name the message starts with (``"--speeds"`` on the command line).
 
     Returns
     -------
@@ -98,8 +100,9 @@ def speed_list(speeds: str | Sequence[float]) -> list[float]:
     >>> speed_list("28:30:0.5")
     [28.0, 28.5, 29.0, 29.5, 30.0]
     """
-    rule = ("speeds: must be START:STOP:STEP with 0 < START <= STOP and STEP > 0, or a comma "
-            "list or sequence of positive speeds in m/s")
+    listed = "a comma list" if isinstance(speeds, str) else "a comma list or sequence"
+    rule = (f"{option}: must be START:STOP:STEP with 0 < START <= STOP and STEP > 0, or "
+            f"{listed} of positive speeds in m/s")
     try:
         if isinstance(speeds, str):
             if ":" in speeds:
@@ -115,4 +118,4 @@ def speed_list(speeds: str | Sequence[float]) -> list[float]:
             raise ValueError
         return values
     except (ValueError, TypeError, InputError):
-        raise InputError(f"{rule} (got {speeds!r})", field="speeds") from None
+        raise InputError(f"{rule} (got {speeds!r})", field=option) from None

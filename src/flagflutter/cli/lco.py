@@ -9,13 +9,13 @@ docs/large_amplitude_cli.md). Each model refuses the other's options.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable, Iterable, Sequence
 from pathlib import Path
 from typing import Annotated, Any
 
 import typer
 
+from flagflutter.api.checks import speed_list as parse_speeds
 from flagflutter.case import Case
 from flagflutter.cli.common import (
     PLOT_SUFFIXES,
@@ -76,41 +76,9 @@ SWEEP_CSV = "a sweep is saved as .csv"
 
 
 def speed_list(text: str) -> list[float]:
-    """Parse ``--speeds``: START:STOP:STEP (inclusive of STOP within round-off) or a comma list.
-
-    Parameters
-    ----------
-    text
-        The option's value, speeds in m/s.
-
-    Returns
-    -------
-    list[float]
-        The speeds, in the order given.
-
-    Raises
-    ------
-    InputError
-        Unless 0 < START <= STOP, STEP > 0 (at most 10000 speeds), or all listed speeds > 0.
-    """
-    try:
-        if ":" in text:
-            start, stop, step = (float(v) for v in text.split(":"))
-            if not (step > 0 and stop >= start > 0):
-                raise ValueError
-            count = int(math.floor((stop - start) / step + 1e-9)) + 1
-            if count > 10000:
-                raise ValueError
-            return [round(start + k * step, 12) for k in range(count)]
-        values = [float(v) for v in text.split(",") if v.strip()]
-        if not values or min(values) <= 0:
-            raise ValueError
-        return values
-    except ValueError:
-        raise InputError(
-            f"--speeds: must be START:STOP:STEP with 0 < START <= STOP and STEP > 0, or a "
-            f"comma list of positive speeds in m/s (got '{text}')"
-        ) from None
+    """Parse ``--speeds``: START:STOP:STEP (inclusive of STOP within round-off) or a comma list,
+    m/s (:func:`flagflutter.api.checks.speed_list`, the rule the Python API applies too)."""
+    return parse_speeds(text, "--speeds")
 
 
 def lco(
