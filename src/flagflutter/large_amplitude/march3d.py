@@ -8,7 +8,8 @@ switched off: ``structure="linear"`` (the paper's linear modal plate, small-slop
 and ``aerodynamics="linear"`` (the planar lattice fed with the exact plate's normal velocity).
 Both off, the model is the paper's linear discrete-time model (Eq. 24) with the same lattice.
 
-Step t -> t + dt (dt = dx / U; h = dt / tau), monolithic: one nonlinear system in the
+Step t -> t + dt (dt = k dx / U, k = ``time_step_ratio``, 1 by default: the paper's lattice;
+h = dt / tau), monolithic: one nonlinear system in the
 structure's midpoint velocity v_m (n unknowns), the implicit midpoint rule in canonical form
 (as :func:`~flagflutter.structure.elastica.march.march_elastica`),
 
@@ -29,6 +30,7 @@ Units: SI in and out; the structure works in the package's nondimensional form.
 
 from __future__ import annotations
 
+import math
 import time
 from collections.abc import Callable
 
@@ -134,6 +136,23 @@ class Plate3D:
         return self.st_te.positions(a)[:, 0]
 
 
+_PREDICTOR = ((1.0,), (2.0, -1.0), (3.0, -3.0, 1.0), (4.0, -6.0, 4.0, -1.0),
+              (5.0, -10.0, 10.0, -5.0, 1.0), (6.0, -15.0, 20.0, -15.0, 6.0, -1.0))
+"""Coefficients of the polynomial extrapolation of v_m from its last 1..6 values, newest
+first (binomial: exact for polynomials of degree len - 1)."""
+
+
+def _extrapolate(history: list[Array]) -> Array:
+    """The predictor of v_m: the highest-order extrapolation the history allows (quintic from
+    six steps; issue 14: at k = 4 the median predictor error falls 5e-4 -> 6.5e-5 of |v| from
+    cubic to quintic, and the mean corrections per step 2.34 -> 2.10)."""
+    coef = _PREDICTOR[min(len(history), len(_PREDICTOR)) - 1]
+    out = coef[0] * history[-1]
+    for j, c in enumerate(coef[1:], start=2):
+        out = out + c * history[-j]
+    return out
+
+
 def _fd_jacobian(fun: Callable[[Array], Array], x: Array, f0: Array) -> Array:
     """Forward-difference Jacobian of fun at x (f0 = fun(x))."""
     out = np.empty((f0.size, x.size))
@@ -158,6 +177,7 @@ def march_large_amplitude_3d(
     adot0: Array | None = None,
     initial_amplitude: float = 0.01,
     wake: Wake3DOptions | None = None,
+    time_step_ratio: float = 1.0,
     tol: float = 1e-8,
     max_coupling: int = 30,
     jacobian_every: int = 25,
@@ -201,6 +221,13 @@ def march_large_amplitude_3d(
     initial_amplitude : float
     wake : Wake3DOptions, optional
         Prescribed wake without a core by default.
+    time_step_ratio : float
+        k = U dt / dx, in [0.1, 20]: the time step in units of the element's convection time
+        dx / U (nondimensional). 1 is the paper's lattice (wake rows one element long, the
+        linear discrete-time model at small amplitude). k > 1 takes k times fewer steps with
+        wake rows k dx long and ``ceil(lattice.wake_rows / k)`` of them (the same wake
+        length), and the far element's relaxation alpha^k per step (the same per unit time).
+        An approximation (issue 14): its convergence study is in docs/large_amplitude.md.
     tol : float
         Convergence of the step: max-norm of the Newton correction of v_m relative to the
         max-norm of v_m (or of the velocity at t, whichever is larger).
@@ -235,17 +262,26 @@ def march_large_amplitude_3d(
                          "coupling is defined on the planar lattice)")
     if not (isinstance(record_every, int) and record_every >= 1):
         raise InputError(f"record_every: must be an integer >= 1 (got {record_every!r})")
+    ratio = time_step_ratio
+    if not (isinstance(ratio, int | float) and not isinstance(ratio, bool)
+            and math.isfinite(ratio) and 0.1 <= ratio <= 20.0):
+        raise InputError(f"time_step_ratio: must be in [0.1, 20] (U dt / dx, got {ratio!r})")
     exact = structure == "exact"
     model = elastica(case.model.modes)
     plate = Plate3D(case, model, linear=not exact, interface=interface)
     tau = case.plate.time_scale
-    dt = plate.dx / speed
+    dt = float(ratio) * plate.dx / speed
     h = dt / tau
     lat = case.lattice
-    sheet = RingSheet3D(lat.chordwise, case.plate.width, lat.spanwise, max(2, lat.wake_rows),
-                        lat.wake_relaxation, plate.dx, speed, case.flow.density,
+    # the case's wake length, W dx, in rows of U dt (exactly W rows when k = 1)
+    rows = max(2, math.ceil(lat.wake_rows / float(ratio) - 1e-9))
+    step_dt = None if ratio == 1 else dt
+    # the far element's relaxation per step of dx / U (Eq. 3), the same per unit time
+    alpha = lat.wake_relaxation if ratio == 1 else lat.wake_relaxation ** float(ratio)
+    sheet = RingSheet3D(lat.chordwise, case.plate.width, lat.spanwise, rows,
+                        alpha, plate.dx, speed, case.flow.density,
                         wake if wake is not None else Wake3DOptions(),
-                        planar=aerodynamics == "linear")
+                        planar=aerodynamics == "linear", time_step=step_dt)
     n = model.n_modes
     kmat = model.stiffness
     cmat = np.diag(2.0 * case.plate.damping_ratio * model.linear_frequencies())
@@ -280,9 +316,9 @@ def march_large_amplitude_3d(
         return r_s - h * q, new, p1, v1
 
     # dQ/dv_m of the planar linear lattice at rest (linear: exact columns, unit steps)
-    lin_sheet = RingSheet3D(lat.chordwise, case.plate.width, lat.spanwise,
-                            max(2, lat.wake_rows), lat.wake_relaxation, plate.dx, speed,
-                            case.flow.density, planar=True)
+    lin_sheet = RingSheet3D(lat.chordwise, case.plate.width, lat.spanwise, rows,
+                            alpha, plate.dx, speed, case.flow.density,
+                            planar=True, time_step=step_dt)
     lin_plate = Plate3D(case, model, linear=True)
     at_rest = lin_sheet.start(lin_sheet.reference)
     dq = np.empty((n, n))
@@ -305,12 +341,7 @@ def march_large_amplitude_3d(
     jac = None
     refresh = 0
     for k in range(1, steps + 1):
-        if len(history) >= 4:  # cubic extrapolation of v_m (issue 14: fewer iterations)
-            vm = 4.0 * history[-1] - 6.0 * history[-2] + 4.0 * history[-3] - history[-4]
-        elif len(history) >= 3:  # quadratic
-            vm = 3.0 * history[-1] - 3.0 * history[-2] + history[-3]
-        else:
-            vm = history[-1].copy()
+        vm = _extrapolate(history)
         res, new, p1, v1 = residual(vm, a, p, state)
         if jac is None:  # first step: J_struct by finite differences + planar dQ/dv_m
             jac = _fd_jacobian(lambda x, a=a, p=p: structural(x, a, p)[0], vm,
@@ -346,7 +377,7 @@ def march_large_amplitude_3d(
         if stopped:
             break
         a, p, v = a + h * vm, p1, v1  # the accepted v_m was the last one evaluated
-        history = (history + [vm.copy()])[-4:]
+        history = (history + [vm.copy()])[-len(_PREDICTOR[-1]):]
         state = new
         done = k
         tip_w = float(plate.tip(a)[1])

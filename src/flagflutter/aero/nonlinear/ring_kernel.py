@@ -179,7 +179,7 @@ def _ring_velocities_parallel(points, corners, semi_infinite, rc4, out):
         _point_velocities(p, points, corners, semi_infinite, rc4, out)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _ring_velocities_serial(points, corners, semi_infinite, rc4, out):
     for p in range(points.shape[0]):
         _point_velocities(p, points, corners, semi_infinite, rc4, out)
@@ -233,28 +233,66 @@ def ring_velocities(
 
 
 @numba.njit(cache=True, inline="always")
-def _offset_tables(px, pz, stations, y0, strip, yc0, n_y, semi_infinite, rc4, span, chord, tmp):
+def _offset_tables(px, pz, stations, y0, strip, yc0, n_y, semi_infinite, rc4, span, chord, tmp,
+                   inv):
     """Segment velocities at (px, yc0, pz) of every strip offset: span[k, q] the spanwise
     segment of station k on virtual strip q, chord[k, q] the chordwise one on virtual edge q
-    (y = y0 + (q - n_y + 1) strip); the last station's legs to +infinity if semi-infinite."""
+    (y = y0 + (q - n_y + 1) strip); the last station's legs to +infinity if semi-infinite.
+
+    Biot-Savart of the segment (module docstring) in closed form for this grid: with the
+    field point at y = 0, d_k = p - station k in the x-z plane and y_q the edge offsets, every
+    end-point distance is |r| = sqrt(|d_k|^2 + y_q^2), shared by the spanwise segment of
+    station k and the chordwise segments from and to it (one square root per station and
+    edge, ``inv`` holds 1/|r|). Spanwise segment (station k, y_q -> y_q+1):
+    v = (y_q+1/|r_k,q+1| - y_q/|r_kq|) (d_z, 0, -d_x) / (4 pi |d_k|^2); chordwise (edge q,
+    station k -> k+1, r0 = d_k - d_k+1): v = (r0 . d_k/|r_kq| - r0 . d_k+1/|r_k+1,q|)
+    (y_q r0_z, d_kz d_k+1,x - d_kx d_k+1,z, -y_q r0_x) / (4 pi |r1 x r2|^2); the same
+    expressions as :func:`_segment`, term by term, the same cut-offs and cores (issue 14)."""
     rows, n_q = stations.shape[0], chord.shape[1]
     for k in range(rows):
-        ax, az = stations[k, 0], stations[k, 1]
-        for q in range(n_q - 1):
-            ya = y0 + (q - (n_y - 1)) * strip - yc0
-            _segment(px, 0.0, pz, ax, ya, az, ax, ya + strip, az, rc4, tmp)
-            span[k, q, 0] = tmp[0]
-            span[k, q, 1] = tmp[1]
-            span[k, q, 2] = tmp[2]
-    for k in range(rows - 1):
-        ax, az = stations[k, 0], stations[k, 1]
-        bx, bz = stations[k + 1, 0], stations[k + 1, 1]
+        dx, dz = px - stations[k, 0], pz - stations[k, 1]
+        rho2 = dx * dx + dz * dz
         for q in range(n_q):
             ya = y0 + (q - (n_y - 1)) * strip - yc0
-            _segment(px, 0.0, pz, ax, ya, az, bx, ya, bz, rc4, tmp)
-            chord[k, q, 0] = tmp[0]
-            chord[k, q, 1] = tmp[1]
-            chord[k, q, 2] = tmp[2]
+            n = math.sqrt(rho2 + ya * ya)
+            inv[k, q] = 1.0 / n if n > 0.0 else 0.0
+        # spanwise segments: |r1 x r2|^2 = strip^2 rho2, |r0|^2 = strip^2
+        if rc4 > 0.0:
+            den = math.sqrt(rho2 * rho2 + rc4)
+            fac = _INV_FOUR_PI / den if den > 0.0 else 0.0
+        else:
+            fac = _INV_FOUR_PI / rho2 if rho2 > (_EPS_REL * _EPS_REL) * strip * strip else 0.0
+        for q in range(n_q - 1):
+            ya = y0 + (q - (n_y - 1)) * strip - yc0
+            if inv[k, q] == 0.0 or inv[k, q + 1] == 0.0:
+                f = 0.0
+            else:
+                f = fac * ((ya + strip) * inv[k, q + 1] - ya * inv[k, q])
+            span[k, q, 0] = f * dz
+            span[k, q, 1] = 0.0
+            span[k, q, 2] = -f * dx
+    for k in range(rows - 1):
+        dxa, dza = px - stations[k, 0], pz - stations[k, 1]
+        dxb, dzb = px - stations[k + 1, 0], pz - stations[k + 1, 1]
+        r0x, r0z = dxa - dxb, dza - dzb
+        l2 = r0x * r0x + r0z * r0z
+        cross_y = dza * dxb - dxa * dzb
+        pa = r0x * dxa + r0z * dza
+        pb = r0x * dxb + r0z * dzb
+        for q in range(n_q):
+            ya = y0 + (q - (n_y - 1)) * strip - yc0
+            c2 = ya * ya * l2 + cross_y * cross_y
+            f = 0.0
+            if l2 > 0.0 and inv[k, q] > 0.0 and inv[k + 1, q] > 0.0:
+                if rc4 > 0.0:
+                    den = math.sqrt(c2 * c2 + rc4 * l2 * l2)
+                    if den > 0.0:
+                        f = _INV_FOUR_PI * (pa * inv[k, q] - pb * inv[k + 1, q]) / den
+                elif c2 > (_EPS_REL * _EPS_REL) * l2 * l2:
+                    f = _INV_FOUR_PI * (pa * inv[k, q] - pb * inv[k + 1, q]) / c2
+            chord[k, q, 0] = f * ya * r0z
+            chord[k, q, 1] = f * cross_y
+            chord[k, q, 2] = -f * ya * r0x
     if semi_infinite:
         k = rows - 1
         for q in range(n_q):
@@ -274,15 +312,16 @@ def _ring(span, chord, k, q, d, rows):
     return v
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _uniform_velocities(stations, y0, strip, points, yc0, n_y, semi_infinite, rc4, out):
     rows, strips = stations.shape[0], out.shape[2]
     span = np.empty((rows, strips + n_y - 1, 3))
     chord = np.empty((rows, strips + n_y, 3))
     tmp = np.empty(3)
+    inv = np.empty((rows, strips + n_y))
     for kp in range(points.shape[0]):
         _offset_tables(points[kp, 0], points[kp, 1], stations, y0, strip, yc0, n_y,
-                       semi_infinite, rc4, span, chord, tmp)
+                       semi_infinite, rc4, span, chord, tmp, inv)
         for h in range(n_y):
             for k in range(out.shape[1]):
                 for j in range(strips):
@@ -291,49 +330,67 @@ def _uniform_velocities(stations, y0, strip, points, yc0, n_y, semi_infinite, rc
                         out[kp * n_y + h, k, j, d] = _ring(span, chord, k, q, d, rows)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _uniform_induced(stations, y0, strip, points, yc0, n_y, semi_infinite, rc4, gamma, out):
     """out[p] = sum_kj gamma[k, j] v_kj(p), (P, 3)."""
     rows, strips = stations.shape[0], gamma.shape[1]
+    n_rings = gamma.shape[0]
     span = np.empty((rows, strips + n_y - 1, 3))
     chord = np.empty((rows, strips + n_y, 3))
+    ring = np.empty((n_rings, strips + n_y - 1, 3))
     tmp = np.empty(3)
+    inv = np.empty((rows, strips + n_y))
     for kp in range(points.shape[0]):
         _offset_tables(points[kp, 0], points[kp, 1], stations, y0, strip, yc0, n_y,
-                       semi_infinite, rc4, span, chord, tmp)
+                       semi_infinite, rc4, span, chord, tmp, inv)
+        _ring_table(span, chord, rows, ring)
         for h in range(n_y):
+            ax = 0.0
+            ay = 0.0
+            az = 0.0
+            for k in range(n_rings):
+                for j in range(strips):
+                    q = j - h + n_y - 1
+                    g = gamma[k, j]
+                    ax += g * ring[k, q, 0]
+                    ay += g * ring[k, q, 1]
+                    az += g * ring[k, q, 2]
+            out[kp * n_y + h, 0] = ax
+            out[kp * n_y + h, 1] = ay
+            out[kp * n_y + h, 2] = az
+
+
+@numba.njit(cache=True, inline="always")
+def _ring_table(span, chord, rows, ring):
+    """ring[k, q] = ring (k, virtual strip q) from the offset tables, every ring once."""
+    for k in range(ring.shape[0]):
+        for q in range(ring.shape[1]):
             for d in range(3):
-                acc = 0.0
-                for k in range(gamma.shape[0]):
-                    for j in range(strips):
-                        acc += gamma[k, j] * _ring(span, chord, k, j - h + n_y - 1, d, rows)
-                out[kp * n_y + h, d] = acc
+                ring[k, q, d] = _ring(span, chord, k, q, d, rows)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _uniform_normal(stations, y0, strip, points, yc0, n_y, rc4, normals, fold, out):
     """out[p, k, fold[j]] += n_p . v_kj(p), (P, rings, unknowns), closed rings."""
     rows, strips = stations.shape[0], fold.shape[0]
     span = np.empty((rows, strips + n_y - 1, 3))
     chord = np.empty((rows, strips + n_y, 3))
     tmp = np.empty(3)
+    inv = np.empty((rows, strips + n_y))
+    ring = np.empty((rows - 1, strips + n_y - 1, 3))
     out[:] = 0.0
     for kp in range(points.shape[0]):
         _offset_tables(points[kp, 0], points[kp, 1], stations, y0, strip, yc0, n_y,
-                       False, rc4, span, chord, tmp)
+                       False, rc4, span, chord, tmp, inv)
+        _ring_table(span, chord, rows, ring)
         for h in range(n_y):
             p = kp * n_y + h
             nx, ny, nz = normals[p, 0], normals[p, 1], normals[p, 2]
             for k in range(rows - 1):
                 for j in range(strips):
                     q = j - h + n_y - 1
-                    vn = (nx * (span[k, q, 0] + chord[k, q + 1, 0] - chord[k, q, 0]
-                                - span[k + 1, q, 0])
-                          + ny * (span[k, q, 1] + chord[k, q + 1, 1] - chord[k, q, 1]
-                                  - span[k + 1, q, 1])
-                          + nz * (span[k, q, 2] + chord[k, q + 1, 2] - chord[k, q, 2]
-                                  - span[k + 1, q, 2]))
-                    out[p, k, fold[j]] += vn
+                    out[p, k, fold[j]] += (nx * ring[k, q, 0] + ny * ring[k, q, 1]
+                                           + nz * ring[k, q, 2])
 
 
 def _uniform_args(stations, y_edges, points, n_points_y, semi_infinite):

@@ -32,7 +32,7 @@ large amplitude comes from the geometry: where the rings, the collocation points
 are, and which way the normals point. Kelvin's theorem holds by construction: every ring is
 closed, and the circulation shed into the wake is the change of the trailing-edge ring's.
 
-Per step, t -> t + dt (dt = dx / U):
+Per step, t -> t + dt (dt = dx / U unless ``time_step`` says otherwise):
 
 * the wake moves: station i+1 takes station i's old position plus dt times U (prescribed) or
   times the local velocity at time t (free wake, explicit Euler, wake core r_c), station 0
@@ -65,6 +65,8 @@ Units: SI (m, m/s, N). Circulations in m^2/s.
 from __future__ import annotations
 
 import math
+import os
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from functools import cached_property
 
@@ -199,12 +201,24 @@ class RingSheet3D:
     relaxation : float
         alpha of the last wake element, (0, 1].
     dx : float
-        Element length, m (also the reference lattice's U dt).
+        Element length, m.
     speed, density : float
         U (m/s), rho (kg/m^3).
     wake : Wake3DOptions
     planar : bool
         Keep the lattice and wake in z = 0 (aerodynamic nonlinearity off; see module doc).
+    time_step : float, optional
+        dt, s; default dx / U (the paper's lattice, whose wake rows are one element long).
+        A longer step spaces the wake rows U dt apart (issue 14: the time step decoupled
+        from the chordwise spacing, an approximation with its convergence study in
+        docs/large_amplitude.md); the shed ring still takes the trailing-edge ring's previous
+        strength (Katz & Plotkin, Sect. 13.12), so Kelvin's theorem holds as before.
+    concurrent : bool
+        Share a deformed lattice's step between this thread and one helper thread (the wake's
+        velocities and the first rows of the body matrix there, the other rows here; the
+        same arithmetic, so the same numbers to the last bit). When the helper has not
+        started by the time this thread is done, this thread does its share too: never
+        slower than serial by more than a hand-off, on a loaded machine (issue 14).
     """
 
     chordwise: int
@@ -217,6 +231,8 @@ class RingSheet3D:
     density: float
     wake: Wake3DOptions = field(default_factory=Wake3DOptions)
     planar: bool = False
+    time_step: float | None = None
+    concurrent: bool = True
 
     def __post_init__(self) -> None:
         for name in ("chordwise", "spanwise"):
@@ -231,14 +247,17 @@ class RingSheet3D:
             v = getattr(self, name)
             if not (math.isfinite(v) and v > 0):
                 raise InputError(f"{name}: must be > 0 (got {v!r})")
+        if self.time_step is not None and not (math.isfinite(self.time_step)
+                                               and self.time_step > 0):
+            raise InputError(f"time_step: must be > 0 s (got {self.time_step!r})")
         if self.planar and self.wake.free:
             raise InputError("wake.free: a planar lattice has a prescribed wake")
 
     # -- geometry ---------------------------------------------------------------------------
     @property
     def dt(self) -> float:
-        """Time step dx / U, s."""
-        return self.dx / self.speed
+        """Time step, s: ``time_step``, by default dx / U."""
+        return self.dx / self.speed if self.time_step is None else self.time_step
 
     @cached_property
     def y_edges(self) -> Array:
@@ -293,6 +312,16 @@ class RingSheet3D:
                                     semi_infinite=True, core=self.wake.core)
 
     @cached_property
+    def _split(self) -> int:
+        """Chordwise collocation rows of the body matrix given to the helper thread with the
+        wake: the two shares about equal in segment evaluations (a body-matrix row costs
+        ~1.5 times its N + 1 stations for the projection and fold; the wake 2 W per row)."""
+        n, w = self.chordwise, self.wake_rows
+        row = 1.5 * (n + 1)
+        total = n * row + 2 * n * w
+        return int(min(n, max(0, round((0.5 * total - 2 * n * w) / row))))
+
+    @cached_property
     def _fold_matrix(self) -> Array:
         """(m, half): full-span strip j -> its half-span unknown."""
         out = np.zeros((self.spanwise, self.half))
@@ -315,7 +344,8 @@ class RingSheet3D:
         return BodyPoints(st, co, nrm, nrm, zero, zero)
 
     def _flat_wake(self, te_station: Array) -> Array:
-        xz = te_station[None, :] + np.outer(np.arange(self.wake_rows), [self.dx, 0.0])
+        xz = te_station[None, :] + np.outer(np.arange(self.wake_rows),
+                                            [self.speed * self.dt, 0.0])
         return self._corners(xz)
 
     @cached_property
@@ -390,12 +420,22 @@ class RingSheet3D:
             n3 = np.zeros((n, half, 3))
             n3[:, :, 0], n3[:, :, 2] = nc[:, 0, None], nc[:, 1, None]
             lattice_normal = n3.reshape(-1, 3)
-            # the body's spanwise-uniform grid: each strip offset once (issue 14)
-            aic = ring_normal_influence_uniform(stations, self.y_edges, colloc, half,
-                                                lattice_normal, self.fold, half)
-            aic = aic.reshape(n * half, n * half)
-            v_wake_c = self._wake_velocity(colloc, wake_corners, wake_gamma)
-            lu = sla.lu_factor(aic)
+
+            def aic_rows(rows: slice) -> Array:
+                # the body's spanwise-uniform grid: each strip offset once (issue 14)
+                return ring_normal_influence_uniform(
+                    stations, self.y_edges, colloc[rows], half, n3[rows].reshape(-1, 3),
+                    self.fold, half).reshape(-1, n * half)
+
+            def wake_part(rows: slice) -> tuple[Array, Array, Array]:
+                return (self._wake_velocity(colloc, wake_corners, wake_gamma),
+                        self._wake_velocity(stations[:-1], wake_corners, wake_gamma),
+                        aic_rows(rows))
+
+            split = self._split
+            (v_wake_c, v_wake_v, aic_head), aic_tail = _concurrently(
+                wake_part, slice(0, split), aic_rows, slice(split, n), self.concurrent)
+            lu = sla.lu_factor(np.vstack([aic_head, aic_tail]))
         # exact relative normal velocity of the surface, at the half-span collocation points
         rel = np.repeat(u_inf[[0, 2]][None, :] - vsc, half, axis=0)  # (P, 2) in (x, z)
         nce = np.repeat(nc, half, axis=0)
@@ -414,7 +454,6 @@ class RingSheet3D:
             vt = np.full((n, half), self.speed)
             spanwise = np.zeros((n, half))
         else:
-            v_wake_v = self._wake_velocity(stations[:-1], wake_corners, wake_gamma)
             v_rel = (v_wake_v[:, [0, 2]] + u_inf[[0, 2]][None, :]
                      - np.repeat(vsv, half, axis=0)).reshape(n, half, 2)
             vt = np.einsum("khd,kd->kh", v_rel, tau)
@@ -430,3 +469,22 @@ class RingSheet3D:
         loads = Loads3D(force_vortex=f_v, force_colloc=f_c, lift=float(total[1]),
                         drag=float(total[0]))
         return new_state, loads
+
+
+_HELPER: dict[int, ThreadPoolExecutor] = {}  # one idle thread per process, made on first use
+
+
+def _concurrently(first, first_arg, second, second_arg, concurrent: bool):
+    """(first(first_arg), second(second_arg)): ``first`` on the helper thread, ``second`` here;
+    ``first`` here too if the helper has not started it when ``second`` is done."""
+    if not concurrent or (os.cpu_count() or 1) < 2:
+        return first(first_arg), second(second_arg)
+    pid = os.getpid()  # a forked child has the parent's executor but not its thread
+    if pid not in _HELPER:
+        _HELPER.clear()
+        _HELPER[pid] = ThreadPoolExecutor(max_workers=1, thread_name_prefix="flagflutter")
+    future = _HELPER[pid].submit(first, first_arg)
+    here = second(second_arg)
+    if future.cancel():  # not started: the helper's core is busy
+        return first(first_arg), here
+    return future.result(), here
