@@ -34,8 +34,8 @@ from flagflutter.case import case_with, paper_case  # noqa: E402
 from flagflutter.large_amplitude.march3d import march_large_amplitude_3d  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
-RUNS = [(1.0, 1e-8), (2.0, 1e-8), (3.0, 1e-8), (4.0, 1e-8), (6.0, 1e-8), (8.0, 1e-8),
-        (4.0, 1e-6), (6.0, 1e-6)]
+RUNS = [(1, 1e-8), (2, 1e-8), (3, 1e-8), (4, 1e-8), (6, 1e-8), (1, 1e-6), (4, 1e-6),
+        (6, 1e-6)]
 
 
 def cycles(t: np.ndarray, w: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -95,7 +95,7 @@ def main() -> None:
     path = ROOT / "docs" / "data" / f"large_amplitude_time_step{suffix}.json"
     doc = json.loads(path.read_text()) if path.exists() else {}
     if "start" not in doc:
-        k0 = 4.0
+        k0 = 4
         spin = march_large_amplitude_3d(case, args.speed, args.spinup, initial_amplitude=0.2,
                                         time_step_ratio=k0)
         doc = {"lattice": args.lattice, "speed_m_s": args.speed, "duration_s": args.duration,

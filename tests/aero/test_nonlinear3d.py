@@ -328,3 +328,53 @@ def test_bad_input_names_the_field() -> None:
     with pytest.raises(InputError, match="wake.free"):
         RingSheet3D(4, 0.1, 2, 4, 0.9, 0.01, 10.0, 1.0, wake=Wake3DOptions(free=True),
                     planar=True)
+
+
+def _heave_lift(rows_per_step: int, reduced_frequency: float = 1.0) -> tuple[float, float]:
+    """Amplitude (N) and phase (rad) of the lift on the 20 x 3 planar lattice heaving at
+    w = A sin(omega t), omega c / U = ``reduced_frequency``, over the last 2 of 6 cycles."""
+    n, m, chord, speed = 20, 3, 0.37, 30.0
+    sheet = RingSheet3D(n, 0.127, m, 40, 1.0, chord / n, speed, 1.225, planar=True,
+                        rows_per_step=rows_per_step)
+    omega = reduced_frequency * speed / chord
+    steps = int(round(6 * 2 * math.pi / omega / sheet.dt))
+    ref, amp = sheet.reference, 0.002
+    state = sheet.start(ref)
+    times, lift = [], []
+    for i in range(1, steps + 1):
+        t = i * sheet.dt
+        vel = np.zeros((n, 2))
+        vel[:, 1] = amp * omega * math.cos(omega * t)
+        state, loads = sheet.step(state, BodyPoints(ref.stations, ref.colloc, ref.normal_colloc,
+                                                    ref.normal_vortex, vel, vel))
+        times.append(t - 0.5 * sheet.dt)  # the loads are at t + 1/2
+        lift.append(loads.lift)
+    t, f = np.array(times), np.array(lift)
+    last = t >= t[-1] - 4 * math.pi / omega
+    basis = np.stack([np.sin(omega * t[last]), np.cos(omega * t[last]), np.ones(last.sum())], 1)
+    c = np.linalg.lstsq(basis, f[last], rcond=None)[0]
+    return math.hypot(c[0], c[1]), math.atan2(c[1], c[0])
+
+
+def test_longer_time_step_converges_at_second_order() -> None:
+    # issue 14: dt = k dx / U with k wake rows shed a step, their strengths interpolated in
+    # time. Truth: the paper's lattice (k = 1). The lift of a heaving plate at omega c / U = 1
+    # moves by 0.12 % (k = 2) and 0.53 % (k = 4) in amplitude, 0.9 and 3.8 mrad in phase when
+    # measured: second order in dt (error ratio 4.4; 4 for an exact second-order scheme). The
+    # bounds leave 1.5x margin on the errors and accept ratios 3-6 (first order would be 2).
+    a1, p1 = _heave_lift(1)
+    a2, p2 = _heave_lift(2)
+    a4, p4 = _heave_lift(4)
+    e2, e4 = abs(a2 / a1 - 1.0), abs(a4 / a1 - 1.0)
+    assert e2 < 1.8e-3 and e4 < 8e-3
+    assert abs(p2 - p1) < 1.4e-3 and abs(p4 - p1) < 6e-3
+    assert 3.0 < e4 / e2 < 6.0
+
+
+def test_rows_per_step_is_checked() -> None:
+    # a one-line error naming the field and its range, never a deep traceback
+    with pytest.raises(InputError, match="rows_per_step"):
+        RingSheet3D(10, 0.1, 2, 4, 1.0, 0.01, 10.0, 1.2, rows_per_step=4)
+    with pytest.raises(InputError, match="free wake"):
+        RingSheet3D(10, 0.1, 2, 8, 1.0, 0.01, 10.0, 1.2, rows_per_step=2,
+                    wake=Wake3DOptions(free=True))

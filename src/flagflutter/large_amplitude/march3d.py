@@ -30,7 +30,6 @@ Units: SI in and out; the structure works in the package's nondimensional form.
 
 from __future__ import annotations
 
-import math
 import time
 from collections.abc import Callable
 
@@ -177,7 +176,7 @@ def march_large_amplitude_3d(
     adot0: Array | None = None,
     initial_amplitude: float = 0.01,
     wake: Wake3DOptions | None = None,
-    time_step_ratio: float = 1.0,
+    time_step_ratio: int = 1,
     tol: float = 1e-8,
     max_coupling: int = 30,
     jacobian_every: int = 25,
@@ -221,13 +220,14 @@ def march_large_amplitude_3d(
     initial_amplitude : float
     wake : Wake3DOptions, optional
         Prescribed wake without a core by default.
-    time_step_ratio : float
-        k = U dt / dx, in [0.1, 20]: the time step in units of the element's convection time
-        dx / U (nondimensional). 1 is the paper's lattice (wake rows one element long, the
-        linear discrete-time model at small amplitude). k > 1 takes k times fewer steps with
-        wake rows k dx long and ``ceil(lattice.wake_rows / k)`` of them (the same wake
-        length), and the far element's relaxation alpha^k per step (the same per unit time).
-        An approximation (issue 14): its convergence study is in docs/large_amplitude.md.
+    time_step_ratio : int
+        k = U dt / dx, an integer in [1, 20]: the time step in units of the element's
+        convection time dx / U (nondimensional). 1 is the paper's lattice (the linear
+        discrete-time model at small amplitude). k > 1 takes k times fewer steps; the wake
+        keeps its rows one element long (``lattice.wake_rows`` > k of them) and sheds k of them
+        a step, their strengths interpolated in time
+        (:class:`~flagflutter.aero.nonlinear.rings3d.RingSheet3D`, ``rows_per_step``). An
+        approximation (issue 14): its convergence study is in docs/large_amplitude.md.
     tol : float
         Convergence of the step: max-norm of the Newton correction of v_m relative to the
         max-norm of v_m (or of the velocity at t, whichever is larger).
@@ -263,25 +263,24 @@ def march_large_amplitude_3d(
     if not (isinstance(record_every, int) and record_every >= 1):
         raise InputError(f"record_every: must be an integer >= 1 (got {record_every!r})")
     ratio = time_step_ratio
-    if not (isinstance(ratio, int | float) and not isinstance(ratio, bool)
-            and math.isfinite(ratio) and 0.1 <= ratio <= 20.0):
-        raise InputError(f"time_step_ratio: must be in [0.1, 20] (U dt / dx, got {ratio!r})")
+    if not (isinstance(ratio, int) and not isinstance(ratio, bool) and 1 <= ratio <= 20):
+        raise InputError(f"time_step_ratio: must be an integer in [1, 20] (U dt / dx, got "
+                         f"{ratio!r})")
+    if ratio >= max(2, case.lattice.wake_rows):
+        raise InputError(f"time_step_ratio: must be less than lattice.wake_rows = "
+                         f"{case.lattice.wake_rows} (got {ratio!r})")
     exact = structure == "exact"
     model = elastica(case.model.modes)
     plate = Plate3D(case, model, linear=not exact, interface=interface)
     tau = case.plate.time_scale
-    dt = float(ratio) * plate.dx / speed
+    dt = ratio * plate.dx / speed
     h = dt / tau
     lat = case.lattice
-    # the case's wake length, W dx, in rows of U dt (exactly W rows when k = 1)
-    rows = max(2, math.ceil(lat.wake_rows / float(ratio) - 1e-9))
-    step_dt = None if ratio == 1 else dt
-    # the far element's relaxation per step of dx / U (Eq. 3), the same per unit time
-    alpha = lat.wake_relaxation if ratio == 1 else lat.wake_relaxation ** float(ratio)
+    rows = max(2, lat.wake_rows)
     sheet = RingSheet3D(lat.chordwise, case.plate.width, lat.spanwise, rows,
-                        alpha, plate.dx, speed, case.flow.density,
+                        lat.wake_relaxation, plate.dx, speed, case.flow.density,
                         wake if wake is not None else Wake3DOptions(),
-                        planar=aerodynamics == "linear", time_step=step_dt)
+                        planar=aerodynamics == "linear", rows_per_step=ratio)
     n = model.n_modes
     kmat = model.stiffness
     cmat = np.diag(2.0 * case.plate.damping_ratio * model.linear_frequencies())
@@ -317,8 +316,8 @@ def march_large_amplitude_3d(
 
     # dQ/dv_m of the planar linear lattice at rest (linear: exact columns, unit steps)
     lin_sheet = RingSheet3D(lat.chordwise, case.plate.width, lat.spanwise, rows,
-                            alpha, plate.dx, speed, case.flow.density,
-                            planar=True, time_step=step_dt)
+                            lat.wake_relaxation, plate.dx, speed, case.flow.density,
+                            planar=True, rows_per_step=ratio)
     lin_plate = Plate3D(case, model, linear=True)
     at_rest = lin_sheet.start(lin_sheet.reference)
     dq = np.empty((n, n))

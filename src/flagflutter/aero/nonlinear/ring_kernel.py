@@ -46,6 +46,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 __all__ = [
+    "UniformGrid",
     "ring_induced_uniform",
     "ring_normal_influence_uniform",
     "ring_velocities",
@@ -432,6 +433,39 @@ def ring_normal_influence_uniform(stations, y_edges, points, n_points_y, normals
     out = np.empty((args[3].shape[0] * args[5], args[0].shape[0] - 1, int(unknowns)))
     _uniform_normal(*args, 0.0, nrm, fl, out)
     return out
+
+
+class UniformGrid:
+    """The spanwise edges and field-point strips of :func:`ring_induced_uniform` and
+    :func:`ring_normal_influence_uniform`, checked once: the same kernels without the
+    per-call argument checks (~50 us a call, a fifth of a 60 x 5 lattice step's kernel
+    time once the kernels were fast; issue 14). The caller passes contiguous float64 arrays
+    of the documented shapes.
+    """
+
+    def __init__(self, y_edges: NDArray[np.float64], n_points_y: int) -> None:
+        probe = np.zeros((2, 2))
+        _, self.y0, self.strip, _, self.yc0, self.n_y = _uniform_args(
+            probe, y_edges, probe, n_points_y, False)
+        self.strips = int(np.asarray(y_edges).size - 1)
+
+    def induced(self, stations: NDArray[np.float64], points: NDArray[np.float64],
+                gamma: NDArray[np.float64], *, semi_infinite: bool = False,
+                core: float = 0.0) -> NDArray[np.float64]:
+        """As :func:`ring_induced_uniform`, shape (len(points) * n_points_y, 3)."""
+        out = np.empty((points.shape[0] * self.n_y, 3))
+        _uniform_induced(stations, self.y0, self.strip, points, self.yc0, self.n_y,
+                         semi_infinite, core**4, gamma, out)
+        return out
+
+    def normal_influence(self, stations: NDArray[np.float64], points: NDArray[np.float64],
+                         normals: NDArray[np.float64], fold: NDArray[np.int64],
+                         unknowns: int) -> NDArray[np.float64]:
+        """As :func:`ring_normal_influence_uniform`, shape (P, rings, unknowns)."""
+        out = np.empty((points.shape[0] * self.n_y, stations.shape[0] - 1, unknowns))
+        _uniform_normal(stations, self.y0, self.strip, points, self.yc0, self.n_y, 0.0,
+                        normals, fold, out)
+        return out
 
 
 def ring_velocities_uniform(

@@ -32,11 +32,19 @@ large amplitude comes from the geometry: where the rings, the collocation points
 are, and which way the normals point. Kelvin's theorem holds by construction: every ring is
 closed, and the circulation shed into the wake is the change of the trailing-edge ring's.
 
-Per step, t -> t + dt (dt = dx / U unless ``time_step`` says otherwise):
+Per step, t -> t + dt (dt = k dx / U, k = ``rows_per_step``, 1 by default):
 
 * the wake moves: station i+1 takes station i's old position plus dt times U (prescribed) or
   times the local velocity at time t (free wake, explicit Euler, wake core r_c), station 0
   follows the trailing edge; the ring strengths shift as above;
+* with k > 1 (a time step k times longer, prescribed wake; issue 14) the wake keeps rows one
+  element long: each step sheds k rows and shifts the old ones by k (the rules above applied k
+  times). New row j (j = 0 next to the trailing edge) is the vorticity shed at
+  t + dt - (j + 1) dx / U: its front station lies on the straight line between the trailing
+  edge's positions at t + dt and t, j dx behind it, and its strength is the trailing-edge
+  ring's, interpolated linearly in time, (1 - c_j) G_{N-1}^t + c_j G_{N-1}^{t+1} with
+  c_j = (k - 1 - j) / k. The G^{t+1} part is implicit: those rows' influence joins the
+  trailing-edge rings' columns of the influence matrix. k = 1 is the scheme above exactly;
 * non-penetration at the collocation points, relative to the surface's motion:
   sum_j A_ij G_j = -[V_wake . n_i + (U e_x - V_s,i) . n_i] (A_ij the lattice's normal
   velocity per unit G_j), solved for the body's G (half span: the motion is spanwise
@@ -74,11 +82,7 @@ import numpy as np
 import scipy.linalg as sla
 from numpy.typing import NDArray
 
-from flagflutter.aero.nonlinear.ring_kernel import (
-    ring_induced_uniform,
-    ring_normal_influence_uniform,
-    ring_velocities,
-)
+from flagflutter.aero.nonlinear.ring_kernel import UniformGrid, ring_velocities
 from flagflutter.errors import InputError
 
 __all__ = ["BodyPoints", "Loads3D", "RingSheet3D", "RingState", "Wake3DOptions"]
@@ -207,12 +211,11 @@ class RingSheet3D:
     wake : Wake3DOptions
     planar : bool
         Keep the lattice and wake in z = 0 (aerodynamic nonlinearity off; see module doc).
-    time_step : float, optional
-        dt, s; default dx / U (the paper's lattice, whose wake rows are one element long).
-        A longer step spaces the wake rows U dt apart (issue 14: the time step decoupled
-        from the chordwise spacing, an approximation with its convergence study in
-        docs/large_amplitude.md); the shed ring still takes the trailing-edge ring's previous
-        strength (Katz & Plotkin, Sect. 13.12), so Kelvin's theorem holds as before.
+    rows_per_step : int
+        k >= 1: the time step is k dx / U and every step sheds k wake rows one element long,
+        their strengths interpolated in time (module docstring; issue 14: an approximation
+        with its convergence study in docs/large_amplitude.md). 1 is the paper's lattice.
+        Prescribed wake only; needs ``wake_rows`` > k.
     concurrent : bool
         Share a deformed lattice's step between this thread and one helper thread (the wake's
         velocities and the first rows of the body matrix there, the other rows here; the
@@ -231,7 +234,7 @@ class RingSheet3D:
     density: float
     wake: Wake3DOptions = field(default_factory=Wake3DOptions)
     planar: bool = False
-    time_step: float | None = None
+    rows_per_step: int = 1
     concurrent: bool = True
 
     def __post_init__(self) -> None:
@@ -247,17 +250,20 @@ class RingSheet3D:
             v = getattr(self, name)
             if not (math.isfinite(v) and v > 0):
                 raise InputError(f"{name}: must be > 0 (got {v!r})")
-        if self.time_step is not None and not (math.isfinite(self.time_step)
-                                               and self.time_step > 0):
-            raise InputError(f"time_step: must be > 0 s (got {self.time_step!r})")
+        k = self.rows_per_step
+        if not (isinstance(k, int) and not isinstance(k, bool) and 1 <= k < self.wake_rows):
+            raise InputError(f"rows_per_step: must be an integer in [1, wake_rows - 1 = "
+                             f"{self.wake_rows - 1}] (got {k!r})")
+        if k > 1 and self.wake.free:
+            raise InputError("rows_per_step: a free wake needs rows_per_step = 1")
         if self.planar and self.wake.free:
             raise InputError("wake.free: a planar lattice has a prescribed wake")
 
     # -- geometry ---------------------------------------------------------------------------
     @property
     def dt(self) -> float:
-        """Time step, s: ``time_step``, by default dx / U."""
-        return self.dx / self.speed if self.time_step is None else self.time_step
+        """Time step k dx / U, s (k = ``rows_per_step``)."""
+        return self.rows_per_step * self.dx / self.speed
 
     @cached_property
     def y_edges(self) -> Array:
@@ -300,6 +306,15 @@ class RingSheet3D:
         out[:, :, 2] = xz[:, 1, None]
         return out.reshape(-1, 3)
 
+    @cached_property
+    def _grid(self) -> UniformGrid:
+        """The spanwise-uniform kernels on this span, seen from the half-span strip centres."""
+        return UniformGrid(self.y_edges, self.half)
+
+    @cached_property
+    def _fold64(self) -> NDArray[np.int64]:
+        return np.ascontiguousarray(self.fold, dtype=np.int64)
+
     def _wake_velocity(self, xz: Array, corners: Array, gamma: Array) -> Array:
         """Wake-induced velocity (k * half, 3) at the half-span strip centres of stations xz
         (k, 2): by the spanwise-uniform kernel for a prescribed wake (issue 14), else the
@@ -308,8 +323,9 @@ class RingSheet3D:
             return np.einsum("pkjd,kj->pd", ring_velocities(self._points(xz), corners,
                                                             semi_infinite=True,
                                                             core=self.wake.core), gamma)
-        return ring_induced_uniform(corners[:, 0, [0, 2]], self.y_edges, xz, self.half, gamma,
-                                    semi_infinite=True, core=self.wake.core)
+        return self._grid.induced(np.ascontiguousarray(corners[:, 0, ::2]),
+                                  np.ascontiguousarray(xz), np.ascontiguousarray(gamma),
+                                  semi_infinite=True, core=self.wake.core)
 
     @cached_property
     def _split(self) -> int:
@@ -344,8 +360,7 @@ class RingSheet3D:
         return BodyPoints(st, co, nrm, nrm, zero, zero)
 
     def _flat_wake(self, te_station: Array) -> Array:
-        xz = te_station[None, :] + np.outer(np.arange(self.wake_rows),
-                                            [self.speed * self.dt, 0.0])
+        xz = te_station[None, :] + np.outer(np.arange(self.wake_rows), [self.dx, 0.0])
         return self._corners(xz)
 
     @cached_property
@@ -357,7 +372,18 @@ class RingSheet3D:
         body = self._normal_influence(ring_velocities(pts, self._corners(ref.stations)), ez)
         wake = ring_velocities(pts, self._flat_wake(ref.stations[-1]), semi_infinite=True,
                                core=self.wake.core)  # (P, W, m, 3)
+        k = self.rows_per_step
+        if k > 1:  # the implicit part of the rows shed in the step
+            rows = np.einsum("pjs,j->ps", wake[:, : k - 1, :, 2], self._shed_weights)
+            body[:, (self.chordwise - 1) * self.half:] += rows @ self._fold_matrix
         return sla.lu_factor(body), wake
+
+    @cached_property
+    def _shed_weights(self) -> Array:
+        """c_j = (k - 1 - j) / k of the rows j = 0..k-2 shed in a step: the weight of the
+        trailing-edge ring's new strength in theirs (module docstring)."""
+        k = self.rows_per_step
+        return (k - 1 - np.arange(k - 1)) / k
 
     # -- time stepping ----------------------------------------------------------------------
     def start(self, body: BodyPoints) -> RingState:
@@ -373,6 +399,14 @@ class RingSheet3D:
         """New wake corners: station i+1 <- old station i moved by dt V; station 0 <- te."""
         old = state.wake_corners
         new = np.empty_like(old)
+        k = self.rows_per_step
+        if k > 1:  # prescribed: old rows k dx downstream, the new ones between te and old[0]
+            new[k:] = old[:-k]
+            new[k:, :, 0] += k * self.dx
+            frac = (np.arange(k) / k)[:, None, None]
+            new[:k] = te[None] + frac * (old[0][None] - te[None])
+            new[:k, :, 0] += self.dx * np.arange(k)[:, None]
+            return new
         new[0] = te
         move = old[:-1]
         if self.wake.free:
@@ -390,12 +424,18 @@ class RingSheet3D:
         return new
 
     def _shift_wake(self, state: RingState) -> Array:
+        """Wake strengths after the step's k shifts (Eq. 3 as ring strengths), the rows shed
+        in the step carrying (1 - c_j) G_{N-1}^t, their explicit part."""
         g = state.wake_gamma
-        out = np.empty_like(g)
-        out[0] = state.gamma[-1]
-        out[1:-1] = g[:-2]
-        out[-1] = g[-2] + self.relaxation * (g[-1] - g[-2])
-        return out
+        for _ in range(self.rows_per_step):
+            out = np.empty_like(g)
+            out[0] = state.gamma[-1]
+            out[1:-1] = g[:-2]
+            out[-1] = g[-2] + self.relaxation * (g[-1] - g[-2])
+            g = out
+        if self.rows_per_step > 1:
+            g[: self.rows_per_step - 1] *= (1.0 - self._shed_weights)[:, None]
+        return g
 
     def step(self, state: RingState, body: BodyPoints) -> tuple[RingState, Loads3D]:
         """Advance to the surface ``body`` at t + dt; returns the new state and the loads."""
@@ -413,19 +453,19 @@ class RingSheet3D:
             v_wake_c = np.einsum("pkjd,kj->pd", wake_op, wake_gamma)  # (P, 3)
             lattice_normal = np.tile([0.0, 0.0, 1.0], (n * half, 1))
         else:
-            stations = np.asarray(body.stations, float)
+            stations = np.ascontiguousarray(body.stations, dtype=float)
             corners = self._corners(stations)
             wake_corners = self._convect(state, corners[-1])
-            colloc = np.asarray(body.colloc, float)
+            colloc = np.ascontiguousarray(body.colloc, dtype=float)
             n3 = np.zeros((n, half, 3))
             n3[:, :, 0], n3[:, :, 2] = nc[:, 0, None], nc[:, 1, None]
             lattice_normal = n3.reshape(-1, 3)
 
             def aic_rows(rows: slice) -> Array:
                 # the body's spanwise-uniform grid: each strip offset once (issue 14)
-                return ring_normal_influence_uniform(
-                    stations, self.y_edges, colloc[rows], half, n3[rows].reshape(-1, 3),
-                    self.fold, half).reshape(-1, n * half)
+                return self._grid.normal_influence(
+                    stations, np.ascontiguousarray(colloc[rows]), n3[rows].reshape(-1, 3),
+                    self._fold64, half).reshape(-1, n * half)
 
             def wake_part(rows: slice) -> tuple[Array, Array, Array]:
                 return (self._wake_velocity(colloc, wake_corners, wake_gamma),
@@ -435,14 +475,31 @@ class RingSheet3D:
             split = self._split
             (v_wake_c, v_wake_v, aic_head), aic_tail = _concurrently(
                 wake_part, slice(0, split), aic_rows, slice(split, n), self.concurrent)
-            lu = sla.lu_factor(np.vstack([aic_head, aic_tail]))
+            aic = np.vstack([aic_head, aic_tail])
+            k = self.rows_per_step
+            if k > 1:  # the implicit part of the rows shed in the step (module docstring)
+                shed = np.ascontiguousarray(wake_corners[:k, 0, ::2])
+                rows = self._grid.normal_influence(shed, colloc, lattice_normal,
+                                                   self._fold64, half)  # (P, k-1, half)
+                aic[:, (n - 1) * half:] += np.einsum("pju,j->pu", rows, self._shed_weights)
         # exact relative normal velocity of the surface, at the half-span collocation points
         rel = np.repeat(u_inf[[0, 2]][None, :] - vsc, half, axis=0)  # (P, 2) in (x, z)
         nce = np.repeat(nc, half, axis=0)
         rhs = -(np.einsum("pd,pd->p", v_wake_c, lattice_normal)
                 + np.einsum("pd,pd->p", rel, nce))
-        g_half = sla.lu_solve(lu, rhs).reshape(n, half)
+        g_half = (sla.lu_solve(lu, rhs) if self.planar
+                  else np.linalg.solve(aic, rhs)).reshape(n, half)
         gamma = g_half[:, self.fold]  # (N, m)
+        k = self.rows_per_step
+        if k > 1:  # the rows shed in the step get their implicit part
+            implicit = np.outer(self._shed_weights, gamma[-1])  # (k-1, m)
+            wake_gamma = wake_gamma.copy()
+            wake_gamma[: k - 1] += implicit
+            if not self.planar:  # and it induces velocities at the load points
+                shed = np.ascontiguousarray(wake_corners[:k, 0, ::2])
+                v_wake_c = v_wake_c + self._grid.induced(shed, colloc, implicit)
+                v_wake_v = v_wake_v + self._grid.induced(
+                    shed, np.ascontiguousarray(stations[:-1]), implicit)
         new_state = RingState(gamma, wake_gamma, wake_corners, corners)
         # loads at t + 1/2
         g_avg = 0.5 * (gamma + state.gamma)[:, :half]
