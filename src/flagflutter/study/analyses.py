@@ -1,12 +1,14 @@
 """The analyses a study can run at each grid point, with their options.
 
 Each analysis is the Python function behind one ``flagflutter`` command (``modes``,
-``flutter``, ``lco``, ``forced``, ``branches``); its options are named as on that command line
-(``rom-modes``, ``speed-min``) and take the command's defaults, so a study point computes
-exactly what ``flagflutter ANALYSIS --json`` would print for the same case and options. The
-result of a point is the command's JSON object (``result.to_dict()`` through
+``flutter``, ``lco``, ``forced``, ``branches``, and ``large-amplitude`` for ``flagflutter lco
+--model large-amplitude``); its options are named as on that command line (``rom-modes``,
+``speed-min``) and take the command's defaults, so a study point computes exactly what
+``flagflutter ANALYSIS --json`` would print for the same case and options. The result of a
+point is the command's JSON object (``result.to_dict()`` through
 :func:`flagflutter.cli.to_jsonable`), plus a few derived nondimensional numbers
-(:func:`derived_numbers`).
+(:func:`derived_numbers`); a large-amplitude speed sweep is one point
+(:mod:`flagflutter.study.large_amplitude`).
 """
 
 from __future__ import annotations
@@ -32,7 +34,8 @@ class Option:
     name : str
         Command-line name without the dashes (``"rom-modes"``).
     kind : type
-        ``int``, ``float`` or ``str``.
+        ``int``, ``float``, ``str``, or ``list``: a non-empty list of distinct numbers, each
+        within ``low`` and ``high``.
     default : Any
         The command's default (``None``: no default).
     choices : tuple of str
@@ -58,6 +61,8 @@ class Option:
     def check(self, value: Any, where: str) -> Any:
         """Validate and normalise one value; raise :class:`InputError` naming ``where``."""
         unit = "" if self.unit == "1" else f" {self.unit}"
+        if self.kind is list:
+            return self._check_list(value, where, unit)
         if self.kind is str:
             if not isinstance(value, str) or (self.choices and value not in self.choices):
                 allowed = ", ".join(repr(c) for c in self.choices)
@@ -84,6 +89,19 @@ class Option:
                              field=where)
         return value
 
+    def _check_list(self, value: Any, where: str, unit: str) -> list[float]:
+        """A ``list`` option: each entry checked as a number, distinct, 1 to 1000 entries."""
+        if not isinstance(value, list | tuple) or not 1 <= len(value) <= 1000:
+            raise InputError(f"{where}: must be a list of 1 to 1000 numbers{unit and ' in' + unit}"
+                             f" (got {value!r})", field=where)
+        number = Option(self.name, float, None, self.help, self.unit, low=self.low,
+                        high=self.high, low_open=self.low_open)
+        out = [number.check(v, f"{where}[{i}]") for i, v in enumerate(value)]
+        if len(set(out)) != len(out):
+            raise InputError(f"{where}: values must be distinct (got {list(value)!r})",
+                             field=where)
+        return out
+
 
 _AERO = Option("aero", str, "full", "aerodynamics: the full lattice or the reduced-order model",
                choices=("full", "rom"))
@@ -100,7 +118,8 @@ class Analysis:
     Attributes
     ----------
     name : str
-        ``"modes"``, ``"flutter"``, ``"lco"`` or ``"forced"``.
+        ``"modes"``, ``"flutter"``, ``"lco"``, ``"forced"``, ``"branches"`` or
+        ``"large-amplitude"``.
     options : dict of str to Option
         The options, by command-line name.
     plot : tuple of str
@@ -117,6 +136,9 @@ class Analysis:
     one_of: tuple[str, ...] = ()
     required: tuple[str, ...] = ()
     _runner: Callable[[Case, dict[str, Any]], Any] | None = field(default=None, repr=False)
+    _check: Callable[[dict[str, Any], str], None] | None = field(default=None, repr=False)
+    """Checks across the resolved options (may fill in a default that depends on another
+    option); raises :class:`InputError` naming ``where.OPTION``."""
 
     def resolve(self, given: Mapping[str, Any], where: str = "options") -> dict[str, Any]:
         """All options with defaults filled in, validated (names normalised to dashes).
@@ -172,6 +194,8 @@ class Analysis:
         if self.name == "forced" and not out["start"] <= out["stop"]:
             raise InputError(f"{where}.stop: must be >= start = {out['start']:g} Hz "
                              f"(got {out['stop']:g})", field=f"{where}.stop")
+        if self._check is not None:
+            self._check(out, where)
         return out
 
     def run(self, case: Case, options: dict[str, Any]) -> dict[str, Any]:
@@ -218,6 +242,31 @@ def _run_branches(case: Case, o: dict[str, Any]) -> Any:
     return run(case, aero=o["aero"], rom_modes=o["rom-modes"], harmonics=o["harmonics"],
                nonlinearity=o["nonlinearity"], amplitude_max=o["amplitude-max"],
                max_points=o["max-points"], stability=o["stability"] == "yes").to_dict()
+
+
+def _run_large_amplitude(case: Case, o: dict[str, Any]) -> Any:
+    return _function("flagflutter.study.large_amplitude", "run_point")(case, o)
+
+
+def _check_large_amplitude(out: dict[str, Any], where: str) -> None:
+    """``direction`` only for a sweep (default "up"), ``interface`` only on the planar lattice,
+    the steady-state window within the duration (the rules of ``flagflutter lco --model
+    large-amplitude``)."""
+    if "speed" in out and "direction" in out:
+        raise InputError(f"{where}.direction: only with speeds (an up/down sweep as one point) "
+                         f"(got {out['direction']!r})", field=f"{where}.direction")
+    if "speeds" in out:
+        out.setdefault("direction", "up")
+    if out["interface"] != "exact" and out["aerodynamics"] != "linear":
+        raise InputError(f"{where}.interface: {out['interface']!r} needs aerodynamics = "
+                         "'linear' (the paper's coupling is defined on the planar lattice)",
+                         field=f"{where}.interface")
+    if "window" in out and out["window"] > out["duration"]:
+        raise InputError(f"{where}.window: must be <= duration = {out['duration']:g} s "
+                         f"(got {out['window']:g})", field=f"{where}.window")
+
+
+_LA_SPEED: dict[str, Any] = dict(unit="m/s", low=0.0, low_open=True, high=1000.0)
 
 
 def _opts(*options: Option) -> dict[str, Option]:
@@ -296,6 +345,37 @@ ANALYSES: dict[str, Analysis] = {
         ),
         ("lyapunov_coefficient_per_s", "hopf_speed_m_s", "speed_coefficient_m_s"),
         _runner=_run_branches,
+    ),
+    "large-amplitude": Analysis(
+        "large-amplitude",
+        _opts(
+            Option("speed", float, None, "flow speed U of one run", **_LA_SPEED),
+            Option("speeds", list, None, "flow speeds of one up/down sweep (one point)",
+                   **_LA_SPEED),
+            Option("direction", str, None, "order of the sweep (with speeds; default up)",
+                   choices=("up", "down", "both")),
+            Option("aerodynamics", str, "nonlinear",
+                   "lattice on the deformed plate, or planar", choices=("nonlinear", "linear")),
+            Option("structure", str, "exact", "plate: geometrically exact, or linear modal",
+                   choices=("exact", "linear")),
+            Option("interface", str, "exact",
+                   "how the planar lattice sees the plate (not 'exact': aerodynamics linear)",
+                   choices=("exact", "paper", "paper-loads", "paper-downwash")),
+            Option("duration", float, 3.0, "simulated time per speed", "s", low=0.0,
+                   low_open=True, high=1e4),
+            Option("initial-amplitude", float, 0.01,
+                   "initial trailing-edge w/L (first Ritz coordinate)", low=0.0, high=0.5),
+            Option("window", float, None,
+                   "window of the steady-state test (default min(0.5 s, duration / 3))", "s",
+                   low=0.0, low_open=True, high=1e4),
+            Option("rtol", float, 0.02, "relative r.m.s. agreement of windows that is steady",
+                   low=0.0, low_open=True, high=1.0),
+        ),
+        ("rms_tip_w_over_l", "frequency_hz", "onset_up_m_s", "lowest_down_m_s",
+         "hysteresis_width_m_s", "largest_rms"),
+        one_of=("speed", "speeds"),
+        _runner=_run_large_amplitude,
+        _check=_check_large_amplitude,
     ),
 }
 """The analyses of the study format, by name."""

@@ -2,7 +2,7 @@
 
 A study is a TOML file (the format is a public contract; see ``docs/studies.md``)::
 
-    analysis = "flutter"          # modes | flutter | lco | forced | branches
+    analysis = "flutter"          # modes | flutter | lco | forced | branches | large-amplitude
     case = "paper"                # the built-in case, or a case file (relative to this file)
     [set]                         # fixed overrides of the base case
     "lattice.spanwise" = 5
@@ -296,6 +296,8 @@ def study_from_dict(data: Mapping[str, Any], *, base_dir: str | Path = ".",
         if key not in _TOP_KEYS:
             raise StudyError(f"{key}: unknown key ({_hint(key, _TOP_KEYS)})", field=key)
     analysis = data.get("analysis")
+    if isinstance(analysis, str):
+        analysis = analysis.replace("_", "-")  # "large_amplitude", as options take either
     if analysis not in ANALYSES:
         allowed = ", ".join(repr(a) for a in ANALYSES)
         got = "missing" if analysis is None else f"got {analysis!r}"
