@@ -16,7 +16,11 @@ On the built-in case (or any case) it times, each as the median of ``repeat`` ru
   the fast march of the full model, reporting the speed-up of the fast path per step and the
   largest difference between the two trajectories (relative to the largest |q|);
 * one flutter solve on a fine lattice (20 strips x 120 chordwise elements with 120 wake rows:
-  4,800 vortices), in a child process so that its peak resident memory is its own.
+  4,800 vortices), in a child process so that its peak resident memory is its own;
+* a short march of the large-amplitude model (exact plate + nonlinear vortex lattice,
+  :func:`large_amplitude_bench`) on the case's lattice at 30 m/s: seconds per step and per
+  simulated second, lattice evaluations per step, and the ratio of its step to the full
+  linear-aerodynamics model's step timed above in the same run.
 
 Wall-clock and CPU times are both recorded (the machines these run on are shared: ratios
 measured in the same run, like the direct speed-up, mean more than seconds). The machine's
@@ -25,6 +29,7 @@ load average before and after is part of the output.
 
 from __future__ import annotations
 
+import contextlib
 import json
 import math
 import os
@@ -34,7 +39,7 @@ import statistics
 import subprocess
 import sys
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -42,10 +47,17 @@ import numpy as np
 from flagflutter.case import Case, apply_overrides
 from flagflutter.errors import InputError
 
-__all__ = ["BenchResult", "run_bench", "FINE_LATTICE"]
+__all__ = ["BenchResult", "FINE_LATTICE", "LA_DURATION_S", "large_amplitude_bench",
+           "run_bench"]
 
 FINE_LATTICE = ["lattice.spanwise=20", "lattice.chordwise=120", "lattice.wake_rows=120"]
 QUICK_FINE_LATTICE = ["lattice.spanwise=10", "lattice.chordwise=60", "lattice.wake_rows=60"]
+LA_SPEED_M_S = 30.0
+"""Flow speed of the large-amplitude march, m/s (the issue's 30 m/s, above the onset)."""
+LA_DURATION_S = 0.03
+"""Simulated time of the large-amplitude march, s: about 150-200 steps of dt = dx / U on the
+paper's lattice (``--quick``: :data:`LA_QUICK_DURATION_S`)."""
+LA_QUICK_DURATION_S = 0.01
 
 
 @dataclass(frozen=True)
@@ -100,6 +112,15 @@ class BenchResult:
                       f"{f['direct_max_difference']:.1e}")
         row("forced sweep", "forced_sweep_s", "forced_sweep",
             f"{f['forced_sweep_simulated_s']:g} simulated s")
+        if f.get("large_amplitude_s_per_simulated_s") is not None:
+            evals = f.get("large_amplitude_lattice_evaluations_per_step")
+            ratio = f.get("large_amplitude_x_linear_step")
+            table.add_row("large-amplitude march (per simulated s)",
+                          f"{f['large_amplitude_s_per_simulated_s']:.4g} s", "-",
+                          f"{f['large_amplitude_lattice']}: "
+                          f"{1e3 * f['large_amplitude_s_per_step']:.3g} ms/step"
+                          + ("" if evals is None else f", {evals:.2f} lattice steps/step")
+                          + ("" if ratio is None else f", {ratio:.0f}x the linear step"))
         if f.get("fine_lattice_flutter_s") is not None:
             row("fine-lattice flutter", "fine_lattice_flutter_s", None,
                 f"{f['fine_lattice_vortices']} vortices, peak {f['fine_lattice_peak_mib']:.0f} MiB")
@@ -185,6 +206,119 @@ def _fine_lattice(overrides: list[str], repeat: int) -> list[dict]:
     return out
 
 
+@contextlib.contextmanager
+def _lattice_step_counter() -> Iterator[dict[int, int]]:
+    """Count the calls of :meth:`RingSheet3D.step` per sheet while the block runs.
+
+    The 3D march evaluates its lattice once per residual (the predictor, each Newton/Broyden
+    correction, each column of a finite-difference Jacobian) through the sheet's ``step``; the
+    method is wrapped on the class for the block and restored after it. Yields
+    ``{id(sheet): calls}``.
+    """
+    from flagflutter.aero.nonlinear.rings3d import RingSheet3D
+
+    calls: dict[int, int] = {}
+    original = RingSheet3D.step
+
+    def counted(self, *args, **kwargs):
+        calls[id(self)] = calls.get(id(self), 0) + 1
+        return original(self, *args, **kwargs)
+
+    RingSheet3D.step = counted  # type: ignore[method-assign]
+    try:
+        yield calls
+    finally:
+        RingSheet3D.step = original  # type: ignore[method-assign]
+
+
+def large_amplitude_bench(
+    case: Case,
+    *,
+    duration: float = LA_DURATION_S,
+    speed: float = LA_SPEED_M_S,
+    repeat: int = 1,
+    linear_step_s: float | None = None,
+    **la_options,
+) -> dict:
+    """Time the large-amplitude march (exact plate + nonlinear lattice) on ``case``.
+
+    Parameters
+    ----------
+    case : Case
+        Its lattice, modes and ``model.aerodynamics`` (2D or 3D) are used as they are.
+    duration : float
+        Simulated time of each timed march, s.
+    speed : float
+        U, m/s.
+    repeat : int
+        Timed marches (the median is reported).
+    linear_step_s : float, optional
+        Wall time of one step of the linear-aerodynamics model measured in the same run, s
+        (``full_march_us_per_step`` of :func:`run_bench`): gives ``x_linear_step``.
+    **la_options
+        Passed unchanged to :func:`~flagflutter.large_amplitude.march.march_large_amplitude`
+        (``aerodynamics``, ``structure``, the march's options, e.g. a longer time step).
+
+    Returns
+    -------
+    dict
+        Keys (prefix ``large_amplitude_`` in :func:`run_bench`): ``lattice``, ``speed_m_s``,
+        ``dt_s``, ``steps``, ``simulated_s``, ``s_per_step`` (the stepping loop only, median),
+        ``steps_per_simulated_s`` (1 / dt), ``s_per_simulated_s`` (their product), ``setup_s``
+        (the rest of a call: lattice set-up), ``mean_corrections_per_step`` (the march's
+        ``mean_iterations``), ``lattice_evaluations_per_step`` (counted calls of the lattice
+        step of the marching sheet per step, finite-difference Jacobians included; None for
+        the 2D lattice), ``lattice_evaluations_per_step_estimate`` (1 + corrections: without
+        the Jacobians), ``x_linear_step``, ``final_tip_w_over_l``, ``runs_s_per_step``,
+        ``load_average_before``/``after`` (1, 5, 15 min) and ``options``.
+    """
+    from flagflutter.jsonable import to_jsonable
+    from flagflutter.large_amplitude.march import march_large_amplitude
+
+    load_before = os.getloadavg()
+    # first call: imports, numba kernels from the cache; a few steps only, not timed
+    march_large_amplitude(case, speed, duration / 10.0, **la_options)
+    per_step: list[float] = []
+    setups: list[float] = []
+    for _ in range(max(1, int(repeat))):
+        with _lattice_step_counter() as counts:
+            w0 = time.perf_counter()
+            res = march_large_amplitude(case, speed, duration, **la_options)
+            wall = time.perf_counter() - w0
+        info = res.info or {}
+        steps = int(info.get("steps", len(res.t) - 1))
+        loop = float(info.get("wall_s", wall))
+        per_step.append(loop / max(steps, 1))
+        setups.append(wall - loop)
+    s_step = statistics.median(per_step)
+    mean_it = info.get("mean_iterations")
+    lat = case.lattice
+    return {
+        "lattice": f"{lat.chordwise} x {lat.spanwise}, {lat.wake_rows} wake rows "
+                   f"({case.model.aerodynamics}, {case.model.modes} modes)",
+        "speed_m_s": float(speed),
+        "dt_s": float(res.dt_s),
+        "steps": steps,
+        "simulated_s": steps * float(res.dt_s),
+        "s_per_step": s_step,
+        "steps_per_simulated_s": 1.0 / float(res.dt_s),
+        "s_per_simulated_s": s_step / float(res.dt_s),
+        "setup_s": statistics.median(setups),
+        "mean_corrections_per_step": None if mean_it is None else float(mean_it),
+        "lattice_evaluations_per_step": (max(counts.values()) / max(steps, 1)
+                                         if counts else None),
+        "lattice_evaluations_per_step_estimate": None if mean_it is None else 1.0 + mean_it,
+        "x_linear_step": None if not linear_step_s else s_step / linear_step_s,
+        "final_tip_w_over_l": float(res.tip_w_over_l[-1]),
+        "stopped": res.stopped,
+        "runs_s_per_step": per_step,
+        "load_average_before": list(load_before),
+        "load_average_after": list(os.getloadavg()),
+        "options": to_jsonable({k: (v if isinstance(v, int | float | str | bool) else repr(v))
+                                for k, v in la_options.items()}),
+    }
+
+
 def _machine(load_before: tuple[float, float, float]) -> dict:
     from flagflutter.cubic import compiled
 
@@ -210,6 +344,8 @@ def run_bench(
     direct_steps: int = 200,
     fine: bool = True,
     quick: bool = False,
+    large_amplitude: bool = True,
+    la_options: dict | None = None,
     progress: Callable[[str], None] | None = None,
 ) -> BenchResult:
     """Run the benchmark suite.
@@ -227,8 +363,13 @@ def run_bench(
     fine : bool
         Run the fine-lattice flutter solve (a child process, ~10 s).
     quick : bool
-        Smoke-test settings: one run each, 1 s marches, 20 direct steps, a coarse forced sweep
-        and a 10 x 60 "fine" lattice. The figures are then not the brief's.
+        Smoke-test settings: one run each, 1 s marches, 20 direct steps, a coarse forced sweep,
+        a 10 x 60 "fine" lattice and a 0.01 s large-amplitude march. The figures are then not
+        the brief's.
+    large_amplitude : bool
+        Run the large-amplitude section (:func:`large_amplitude_bench`, 0.03 s at 30 m/s).
+    la_options : dict, optional
+        Keywords passed unchanged to the large-amplitude march (e.g. a longer time step).
     progress : callable, optional
         Called with the name of each benchmark as it starts.
 
@@ -348,6 +489,15 @@ def run_bench(
     else:
         fig["fine_lattice_flutter_s"] = fig["fine_lattice_peak_mib"] = None
 
+    if large_amplitude:
+        la_s = LA_QUICK_DURATION_S if quick else LA_DURATION_S
+        say(f"large-amplitude march ({la_s:g} s at {LA_SPEED_M_S:g} m/s)")
+        la = large_amplitude_bench(case, duration=la_s, repeat=repeat,
+                                   linear_step_s=1e-6 * fig["full_march_us_per_step"],
+                                   **(la_options or {}))
+        runs["large_amplitude_march_per_step"] = la.pop("runs_s_per_step")
+        fig.update({f"large_amplitude_{k}": v for k, v in la.items()})
+
     fig["repeat"] = int(repeat)
     fig["quick"] = bool(quick)
     targets = {
@@ -358,6 +508,9 @@ def run_bench(
         "flutter solve <= 3 dense eigen-solves": fig["flutter_over_dense_eig"] <= 3.0,
         "fine lattice <= 2 GiB": (None if fig["fine_lattice_peak_mib"] is None
                                   else fig["fine_lattice_peak_mib"] <= 2048.0),
+        "large-amplitude march <= 5 s per simulated s": (
+            None if fig.get("large_amplitude_s_per_simulated_s") is None
+            else fig["large_amplitude_s_per_simulated_s"] <= 5.0),
     }
     return BenchResult(figures=fig, runs=runs, cpu=cpu, machine=_machine(load_before),
                        targets=targets)

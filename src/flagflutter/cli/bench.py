@@ -38,6 +38,10 @@ def bench(
     quick: Annotated[
         bool, typer.Option("--quick", help="Smoke test: one short run of each benchmark.")
     ] = False,
+    large_amplitude: Annotated[
+        bool, typer.Option("--large-amplitude/--no-large-amplitude",
+                           help="Time the large-amplitude march (0.03 s at 30 m/s).")
+    ] = True,
     as_json: JsonOpt = False,
 ) -> None:
     """Time the package's analyses on a case (medians of several runs; docs/performance.md)."""
@@ -52,6 +56,6 @@ def bench(
     say(f"bench: case '{c.name}', repeat {1 if quick else repeat}{' (quick)' if quick else ''}")
     with running():
         result = run_bench(c, repeat=repeat, march_s=march_s, direct_steps=direct_steps,
-                           fine=fine, quick=quick,
+                           fine=fine, quick=quick, large_amplitude=large_amplitude,
                            progress=None if as_json else (lambda name: say(f"  {name}")))
     emit(result, as_json, f"benchmarks of case '{c.name}'")
