@@ -183,3 +183,19 @@ def test_resume_after_an_interruption_runs_only_the_missing_points(tmp_path):
     fresh = sweep(ONE_SPEED, tmp_path / "fresh", workers=1)
     xr.testing.assert_identical(_physics(resumed), _physics(fresh))
     assert not np.array_equal(resumed["wall_time_s"].values, fresh["wall_time_s"].values)
+
+
+def test_the_example_hysteresis_study_is_valid():
+    # examples/studies/large_amplitude_hysteresis.toml (docs/studies.md): it must load, with
+    # one sweep point a thickness and the sweep's options resolved as documented.
+    from pathlib import Path
+
+    from flagflutter.study import load_study
+
+    path = Path(__file__).parents[2] / "examples" / "studies" / "large_amplitude_hysteresis.toml"
+    study = load_study(path)
+    points = list(study.points())
+    assert study.analysis == "large-amplitude" and study.size == 3
+    assert [p.case["plate"]["thickness"] for p in points] == [0.35e-3, 0.39e-3, 0.43e-3]
+    assert points[0].options["speeds"] == [22.0, 25.0, 28.0, 31.0, 34.0]
+    assert points[0].options["direction"] == "both" and points[0].options["duration"] == 1.5
