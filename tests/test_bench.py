@@ -63,6 +63,7 @@ def test_large_amplitude_section_numbers_are_consistent():
         la["s_per_step"] * la["steps_per_simulated_s"], rel=1e-12)
     assert la["steps"] * la["dt_s"] == pytest.approx(la["simulated_s"], rel=1e-12)
     assert la["steps"] == round(0.1 / la["dt_s"]) and la["stopped"] is None
+    assert la["lattice_evaluations_source"] in ("march info", "counted RingSheet3D.step calls")
     assert la["x_linear_step"] == pytest.approx(la["s_per_step"] / 1e-6, rel=1e-12)
     excess = (la["lattice_evaluations_per_step"] - la["lattice_evaluations_per_step_estimate"])
     jacobians = excess * la["steps"] / 2

@@ -266,9 +266,11 @@ def large_amplitude_bench(
         ``dt_s``, ``steps``, ``simulated_s``, ``s_per_step`` (the stepping loop only, median),
         ``steps_per_simulated_s`` (1 / dt), ``s_per_simulated_s`` (their product), ``setup_s``
         (the rest of a call: lattice set-up), ``mean_corrections_per_step`` (the march's
-        ``mean_iterations``), ``lattice_evaluations_per_step`` (counted calls of the lattice
-        step of the marching sheet per step, finite-difference Jacobians included; None for
-        the 2D lattice), ``lattice_evaluations_per_step_estimate`` (1 + corrections: without
+        ``mean_iterations``), ``lattice_evaluations_per_step`` (the march's
+        ``info["lattice_evaluations"]`` per step if it reports one, else the counted calls of
+        the marching sheet's lattice step, finite-difference Jacobians included; None for the
+        2D lattice; ``lattice_evaluations_source`` says which),
+        ``lattice_evaluations_per_step_estimate`` (1 + corrections: without
         the Jacobians), ``x_linear_step``, ``final_tip_w_over_l``, ``runs_s_per_step``,
         ``load_average_before``/``after`` (1, 5, 15 min) and ``options``.
     """
@@ -292,6 +294,12 @@ def large_amplitude_bench(
         setups.append(wall - loop)
     s_step = statistics.median(per_step)
     mean_it = info.get("mean_iterations")
+    if info.get("lattice_evaluations") is not None:  # the march's own count, if it keeps one
+        evals, source = float(info["lattice_evaluations"]) / max(steps, 1), "march info"
+    elif counts:
+        evals, source = max(counts.values()) / max(steps, 1), "counted RingSheet3D.step calls"
+    else:
+        evals, source = None, None
     lat = case.lattice
     return {
         "lattice": f"{lat.chordwise} x {lat.spanwise}, {lat.wake_rows} wake rows "
@@ -305,8 +313,8 @@ def large_amplitude_bench(
         "s_per_simulated_s": s_step / float(res.dt_s),
         "setup_s": statistics.median(setups),
         "mean_corrections_per_step": None if mean_it is None else float(mean_it),
-        "lattice_evaluations_per_step": (max(counts.values()) / max(steps, 1)
-                                         if counts else None),
+        "lattice_evaluations_per_step": evals,
+        "lattice_evaluations_source": source,
         "lattice_evaluations_per_step_estimate": None if mean_it is None else 1.0 + mean_it,
         "x_linear_step": None if not linear_step_s else s_step / linear_step_s,
         "final_tip_w_over_l": float(res.tip_w_over_l[-1]),
