@@ -135,6 +135,22 @@ class LinearStations:
         return self.positions(a), self.angle(a), self.jacobian(a)
 
 
+def one_blas_thread(march: Callable) -> Callable:
+    """Run ``march`` with one BLAS thread (threadpoolctl): its solves are small (n x n, the
+    3D lattice's N m / 2 square), and a threaded BLAS made the 3D march ~8 times slower on a
+    loaded machine (issue 14)."""
+    import functools
+
+    @functools.wraps(march)
+    def wrapper(*args, **kwargs):
+        from threadpoolctl import threadpool_limits
+
+        with threadpool_limits(limits=1, user_api="blas"):
+            return march(*args, **kwargs)
+
+    return wrapper
+
+
 def check_run(speed: float, duration: float) -> None:
     """The arguments every large-amplitude march shares."""
     if not (math.isfinite(speed) and speed > 0):

@@ -38,6 +38,7 @@ from flagflutter.large_amplitude.common import (
     Stations,
     check_run,
     initial_state,
+    one_blas_thread,
 )
 from flagflutter.structure.elastica.march import march_elastica
 from flagflutter.structure.elastica.plate import Elastica, elastica
@@ -130,6 +131,7 @@ def _linear_step(model: Elastica, a: Array, v: Array, h: float, cmat: Array, q: 
     return a + h * vm, 2.0 * vm - v
 
 
+@one_blas_thread
 def march_large_amplitude_2d(
     case: Case,
     speed: float,

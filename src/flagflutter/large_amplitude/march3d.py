@@ -45,6 +45,7 @@ from flagflutter.large_amplitude.common import (
     Stations,
     check_run,
     initial_state,
+    one_blas_thread,
 )
 from flagflutter.structure.elastica.plate import Elastica, elastica
 
@@ -163,6 +164,7 @@ def _fd_jacobian(fun: Callable[[Array], Array], x: Array, f0: Array) -> Array:
     return out
 
 
+@one_blas_thread
 def march_large_amplitude_3d(
     case: Case,
     speed: float,
@@ -307,6 +309,7 @@ def march_large_amplitude_3d(
     def residual(vm: Array, a_s: Array, p_s: Array, st):
         """R(v_m), with one lattice step to (a', v'); also that step's state, p' and v'."""
         r_s, p1 = structural(vm, a_s, p_s)
+        evaluations[0] += 1
         a1 = a_s + h * vm
         v1 = np.linalg.solve(model.mass_matrix(a1), p1) if exact else p1
         new, loads = sheet.step(st, plate.body(a1, v1, tau))
@@ -329,6 +332,7 @@ def march_large_amplitude_3d(
                                                stiff)
 
     state = sheet.start(plate.body(a, v, tau))
+    evaluations = [0]  # lattice steps of the march (the Jacobians' included)
     p = mass(a) @ v
     steps = int(round(duration / dt))
     rec_t, rec_a, rec_v = [0.0], [a.copy()], [v.copy()]
@@ -398,4 +402,5 @@ def march_large_amplitude_3d(
                                 stopped=stopped,
                                 info={"cost_per_step_s": wall / max(done, 1),
                                       "steps": done, "wall_s": wall,
-                                      "mean_iterations": total_iterations / max(done, 1)})
+                                      "mean_iterations": total_iterations / max(done, 1),
+                                      "lattice_evaluations": evaluations[0]})
