@@ -91,33 +91,39 @@ class Plate3D:
         self.st_all = kind(model, np.concatenate([self.st_v.s, self.st_c.s, [1.0]]))
         nv, nc = int(self.on_v.sum()), int(self.on_c.sum())
         self._cut_v, self._cut_c = slice(0, nv), slice(nv, nv + nc)
-
-    def _place(self, xi, on, kin, v, tau):
-        r, th, jac = kin
-        pos = np.stack([xi, np.zeros_like(xi)], axis=1)
-        nrm = np.tile([0.0, 1.0], (xi.size, 1))
-        vel = np.zeros_like(pos)
-        pos[on, 0] = self.l0 + self.length * r[0]
-        pos[on, 1] = self.length * r[1]
-        vel[on] = (self.length / tau) * np.einsum("idm,i->md", jac, v)
-        if self.paper_downwash:  # Eq. 23: U dw/ds + dw/dt, vertical motion only
-            slope = th if self.linear else np.sin(th)  # the plate's own dw/ds
-            nrm[on] = np.stack([-slope, np.ones_like(th)], axis=1)
-            vel[on, 0] = 0.0
-        else:
-            nrm[on] = np.stack([-np.sin(th), np.cos(th)], axis=1)
-        return pos, nrm, vel
+        # the flat surface at rest (positions, normals) at the ring stations and the
+        # collocation points; the plate's part is overwritten by :meth:`body`
+        self._rest_v = (np.stack([self.xi_v, np.zeros(n)], axis=1), np.tile([0.0, 1.0], (n, 1)))
+        self._rest_c = (np.stack([self.xi_c, np.zeros(n)], axis=1), np.tile([0.0, 1.0], (n, 1)))
 
     def body(self, a: Array, v: Array, tau: float) -> BodyPoints:
         """The surface at coordinates a moving at d a / d(t/tau) = v."""
         r, th, jac = self.st_all.kinematics(a)
-        cv, cc = self._cut_v, self._cut_c
-        pv, nv, vv = self._place(self.xi_v, self.on_v, (r[:, cv], th[cv], jac[:, :, cv]), v, tau)
-        pc, nc, vc = self._place(self.xi_c, self.on_c, (r[:, cc], th[cc], jac[:, :, cc]), v, tau)
-        te = r[:, -1]
-        last = np.array([self.l0 + self.length * te[0] + 0.25 * self.dx,
-                         self.length * te[1]])
-        return BodyPoints(np.vstack([pv, last[None]]), pc, nc, nv, vc, vv)
+        # every station of the plate at once (ring stations, collocation points, trailing
+        # edge), then placed among the support's fixed ones (issue 14: fewer NumPy calls)
+        pos = np.empty((th.size, 2))
+        pos[:, 0] = self.l0 + self.length * r[0]
+        pos[:, 1] = self.length * r[1]
+        vel = (self.length / tau) * np.tensordot(v, jac, axes=(0, 0)).T  # (M, 2)
+        nrm = np.empty_like(pos)
+        if self.paper_downwash:  # Eq. 23: U dw/ds + dw/dt, vertical motion only
+            nrm[:, 0] = -(th if self.linear else np.sin(th))  # the plate's own dw/ds
+            nrm[:, 1] = 1.0
+            vel[:, 0] = 0.0
+        else:
+            nrm[:, 0] = -np.sin(th)
+            nrm[:, 1] = np.cos(th)
+        out = []
+        for base, on, cut in ((self._rest_v, self.on_v, self._cut_v),
+                              (self._rest_c, self.on_c, self._cut_c)):
+            p_, n_, v_ = base[0].copy(), base[1].copy(), np.zeros_like(base[0])
+            p_[on], n_[on], v_[on] = pos[cut], nrm[cut], vel[cut]
+            out.append((p_, n_, v_))
+        (pv, nv, vv), (pc, nc, vc) = out
+        stations = np.empty((pv.shape[0] + 1, 2))
+        stations[:-1] = pv
+        stations[-1] = pos[-1, 0] + 0.25 * self.dx, pos[-1, 1]
+        return BodyPoints(stations, pc, nc, nv, vc, vv)
 
     def generalised_force(self, a: Array, force_vortex: Array, force_colloc: Array,
                           stiffness: float) -> Array:
@@ -265,6 +271,8 @@ def march_large_amplitude_3d(
     if not (isinstance(record_every, int) and record_every >= 1):
         raise InputError(f"record_every: must be an integer >= 1 (got {record_every!r})")
     ratio = time_step_ratio
+    if isinstance(ratio, float) and ratio.is_integer():  # 2.0 from a TOML file or a CLI
+        ratio = int(ratio)
     if not (isinstance(ratio, int) and not isinstance(ratio, bool) and 1 <= ratio <= 20):
         raise InputError(f"time_step_ratio: must be an integer in [1, 20] (U dt / dx, got "
                          f"{ratio!r})")
