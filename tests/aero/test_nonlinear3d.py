@@ -378,3 +378,27 @@ def test_rows_per_step_is_checked() -> None:
     with pytest.raises(InputError, match="free wake"):
         RingSheet3D(10, 0.1, 2, 8, 1.0, 0.01, 10.0, 1.2, rows_per_step=2,
                     wake=Wake3DOptions(free=True))
+
+
+def test_concurrent_step_is_bitwise_the_serial_one() -> None:
+    # issue 14: the deformed lattice's step shares its kernels with a helper thread; the same
+    # arithmetic in the same order, so the same numbers to the last bit (no tolerance)
+    n, m = 12, 3
+    sheets = [RingSheet3D(n, 0.127, m, 10, 0.99, 0.37 / n, 30.0, 1.225, concurrent=c,
+                          rows_per_step=2) for c in (False, True)]
+    ref = sheets[0].reference
+    xi = ref.stations[:, 0]
+    stations = np.stack([xi, 0.01 * np.sin(8.0 * xi)], axis=1)
+    colloc = np.stack([ref.colloc[:, 0], 0.01 * np.sin(8.0 * ref.colloc[:, 0])], axis=1)
+    slope = 0.08 * np.cos(8.0 * ref.colloc[:, 0])
+    nrm = np.stack([-slope, np.ones(n)], axis=1) / np.hypot(slope, 1.0)[:, None]
+    vel = np.tile([0.0, 0.3], (n, 1))
+    body = BodyPoints(stations, colloc, nrm, nrm, vel, vel)
+    out = []
+    for sheet in sheets:
+        state = sheet.start(body)
+        for _ in range(3):
+            state, loads = sheet.step(state, body)
+        out.append((state.gamma, state.wake_gamma, loads.force_vortex, loads.force_colloc))
+    for a, b in zip(*out, strict=True):
+        assert np.array_equal(a, b)

@@ -88,6 +88,25 @@ def test_bad_input_names_the_field(small_case) -> None:
     two_d = case_with(small_case, **{"model.aerodynamics": "2d"})
     with pytest.raises(InputError, match="aerodynamics"):
         march_large_amplitude(two_d, 20.0, 0.1, aerodynamics="linear")
+    for bad in (1.5, 0, 12, True):  # an integer in [1, 20], below lattice.wake_rows = 12
+        with pytest.raises(InputError, match="time_step_ratio"):
+            march_large_amplitude_3d(small_case, 20.0, 0.1, time_step_ratio=bad)
+
+
+def test_longer_time_step_is_close_to_the_paper_lattice(small_case) -> None:
+    # issue 14: dt = 2 dx / U (two wake rows shed a step) against the paper's dt = dx / U,
+    # exact plate + nonlinear lattice from w_tip = 0.2 L at 28 m/s on this coarse lattice
+    # (dt = 2.2 ms at k = 2): the same motion within the scheme's first-order time error
+    # (measured 3.5 % of the peak |w| over 0.05 s, a transient with the higher modes in it;
+    # bound 5 %). Half the steps; 2.0 is accepted as the integer 2.
+    one = march_large_amplitude_3d(small_case, 28.0, 0.05, initial_amplitude=0.2)
+    two = march_large_amplitude_3d(small_case, 28.0, 0.05, initial_amplitude=0.2,
+                                   time_step_ratio=2.0)
+    assert two.dt_s == pytest.approx(2.0 * one.dt_s, rel=1e-12)
+    assert abs(two.info["steps"] - one.info["steps"] / 2) <= 1  # rounded to whole steps
+    w_one = np.interp(two.t, one.t, one.tip_w_over_l)
+    err = np.max(np.abs(two.tip_w_over_l - w_one)) / np.max(np.abs(w_one))
+    assert err < 0.05
 
 
 @pytest.mark.parametrize("interface", ["paper", "paper-loads", "paper-downwash"])
