@@ -127,6 +127,11 @@ def lco(
         "Large-amplitude model, with --aerodynamics linear: the paper's coupling (Eqs. 5, 23) "
         "or half of it instead of the deformed-surface one (default exact)."
     )] = None,
+    time_step_ratio: Annotated[int | None, no_default(
+        "Large-amplitude model, 3D: time step in units of dx / U, an integer (default 1, the "
+        "paper's lattice; k > 1 is k times fewer steps, amplitude ~0.6 % lower per unit of k "
+        "on the paper's lattice: docs/large_amplitude.md)."
+    )] = None,
     checkpoint: CheckpointOpt = None,
     plot: PlotOpt = None,
     animate: AnimateOpt = None,
@@ -155,12 +160,14 @@ def lco(
                          aerodynamics=(aerodynamics or LaAerodynamicsOpt.NONLINEAR).value,
                          structure=(structure or LaStructureOpt.EXACT).value,
                          interface=None if interface is None else interface.value,
+                         time_step_ratio=time_step_ratio,
                          duration=duration, initial_amplitude=initial_amplitude, save=save,
                          checkpoint=checkpoint, plot=plot, as_json=as_json,
                          viz=(animate, paraview))
         return
     reject({"--aerodynamics": aerodynamics, "--structure": structure, "--interface": interface,
-            "--checkpoint": checkpoint, "--plot": plot}, "only with --model large-amplitude")
+            "--time-step-ratio": time_step_ratio, "--checkpoint": checkpoint, "--plot": plot},
+           "only with --model large-amplitude")
     aero = aero or AeroModel.ROM
     if aero is not AeroModel.ROM:
         reject({"--rom-modes": rom_modes}, "only with --aero rom")
@@ -215,7 +222,8 @@ def _large_amplitude(c: Case, *, speed: float | None, speeds: str | None, direct
                      aerodynamics: str, structure: str, interface: str | None,
                      duration: float | None, initial_amplitude: float, save: Path | None,
                      checkpoint: Path | None, plot: Path | None, as_json: bool,
-                     viz: tuple[Path | None, Path | None] = (None, None)) -> None:
+                     viz: tuple[Path | None, Path | None] = (None, None),
+                     time_step_ratio: int | None = None) -> None:
     """``flagflutter lco --model large-amplitude`` (docs/large_amplitude_cli.md)."""
     options: dict[str, Any] = dict(aerodynamics=aerodynamics, structure=structure,
                                    duration=3.0 if duration is None else duration,
@@ -231,6 +239,15 @@ def _large_amplitude(c: Case, *, speed: float | None, speeds: str | None, direct
     function(LA_SWEEP, "check_options")(values, direction=direction, **options)
     if interface != "exact":  # to the marcher (the default keeps the checkpoint keys as they were)
         options["interface"] = interface
+    if time_step_ratio is not None:
+        if c.model.aerodynamics == "2d":
+            raise InputError("--time-step-ratio: only for model.aerodynamics = '3d' (the 2D "
+                             "lattice steps by dx / U)")
+        if not 1 <= time_step_ratio <= 20:
+            raise InputError(f"--time-step-ratio: must be an integer in [1, 20] (got "
+                             f"{time_step_ratio})")
+        if time_step_ratio != 1:  # as interface: the default keeps the checkpoint keys
+            options["time_step_ratio"] = time_step_ratio
     model = (f"large-amplitude model ({c.model.aerodynamics}, {aerodynamics} lattice, "
              f"{structure} plate)")
     if speeds is None:

@@ -341,6 +341,7 @@ def march_large_amplitude_3d(
 
     state = sheet.start(plate.body(a, v, tau))
     evaluations = [0]  # lattice steps of the march (the Jacobians' included)
+    retries = 0  # steps solved at the second attempt
     p = mass(a) @ v
     steps = int(round(duration / dt))
     rec_t, rec_a, rec_v = [0.0], [a.copy()], [v.copy()]
@@ -352,39 +353,47 @@ def march_large_amplitude_3d(
     jac = None
     refresh = 0
     for k in range(1, steps + 1):
-        vm = _extrapolate(history)
-        res, new, p1, v1 = residual(vm, a, p, state)
-        if jac is None:  # first step: J_struct by finite differences + planar dQ/dv_m
-            jac = _fd_jacobian(lambda x, a=a, p=p: structural(x, a, p)[0], vm,
-                               structural(vm, a, p)[0])
-            jac -= h * dq
-            refresh = jacobian_every
-        elif refresh <= 0:  # the whole step Jacobian by finite differences
-            jac = _fd_jacobian(lambda x, a=a, p=p, st=state: residual(x, a, p, st)[0],
-                               vm, res)
-            refresh = jacobian_every
-        refresh -= 1
-        for it in range(1, max_coupling + 1):
-            step = np.linalg.solve(jac, -res)
-            size = np.max(np.abs(step))
-            if size <= tol * max(np.max(np.abs(vm)), np.max(np.abs(v))) or size == 0.0:
-                # the Newton correction estimates the error of v_m: accept it as it is
-                worst = max(worst, it - 1)
-                total_iterations += it - 1
-                if it > 4:
-                    refresh = 0  # the carried Jacobian has gone stale
+        # attempt 0: the extrapolated predictor and the carried Jacobian; if that fails (a
+        # violent motion, where a high-order extrapolation overshoots), attempt 1 from the
+        # last v_m with a fresh finite-difference Jacobian before the march gives up
+        for attempt in range(2):
+            vm = _extrapolate(history) if attempt == 0 else history[-1].copy()
+            res, new, p1, v1 = residual(vm, a, p, state)
+            if jac is None:  # first step: J_struct by finite differences + planar dQ/dv_m
+                jac = _fd_jacobian(lambda x, a=a, p=p: structural(x, a, p)[0], vm,
+                                   structural(vm, a, p)[0])
+                jac -= h * dq
+                refresh = jacobian_every
+            elif refresh <= 0 or attempt == 1:  # the whole step Jacobian by finite differences
+                jac = _fd_jacobian(lambda x, a=a, p=p, st=state: residual(x, a, p, st)[0],
+                                   vm, res)
+                refresh = jacobian_every
+            refresh -= 1
+            stopped = None
+            for it in range(1, max_coupling + 1):
+                step = np.linalg.solve(jac, -res)
+                size = np.max(np.abs(step))
+                if size <= tol * max(np.max(np.abs(vm)), np.max(np.abs(v))) or size == 0.0:
+                    # the Newton correction estimates the error of v_m: accept it as it is
+                    worst = max(worst, it - 1)
+                    total_iterations += it - 1
+                    if it > 4:
+                        refresh = 0  # the carried Jacobian has gone stale
+                    break
+                vm = vm + step
+                if not np.all(np.isfinite(vm)):
+                    stopped = f"coupling produced a non-finite state at t = {k * dt:.6g} s"
+                    break
+                res_new, new, p1, v1 = residual(vm, a, p, state)
+                dres = res_new - res
+                jac = jac + np.outer(dres - jac @ step, step) / float(step @ step)  # Broyden
+                res = res_new
+            else:
+                stopped = (f"coupling did not converge in {max_coupling} iterations at "
+                           f"t = {k * dt:.6g} s")
+            if not stopped:
                 break
-            vm = vm + step
-            if not np.all(np.isfinite(vm)):
-                stopped = f"coupling produced a non-finite state at t = {k * dt:.6g} s"
-                break
-            res_new, new, p1, v1 = residual(vm, a, p, state)
-            dres = res_new - res
-            jac = jac + np.outer(dres - jac @ step, step) / float(step @ step)  # Broyden
-            res = res_new
-        else:
-            stopped = (f"coupling did not converge in {max_coupling} iterations at "
-                       f"t = {k * dt:.6g} s")
+            retries += 1
         if stopped:
             break
         a, p, v = a + h * vm, p1, v1  # the accepted v_m was the last one evaluated
@@ -411,4 +420,5 @@ def march_large_amplitude_3d(
                                 info={"cost_per_step_s": wall / max(done, 1),
                                       "steps": done, "wall_s": wall,
                                       "mean_iterations": total_iterations / max(done, 1),
-                                      "lattice_evaluations": evaluations[0]})
+                                      "lattice_evaluations": evaluations[0],
+                                      "retried_steps": retries})
