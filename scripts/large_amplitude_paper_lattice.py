@@ -5,8 +5,9 @@ dt = dx / U: the paper's lattice exactly), up from 26 to 36 m/s and back down, e
 continued from the previous one's final state (:func:`flagflutter.large_amplitude.sweep.
 large_amplitude_sweep`, one leg per block of equal duration, chained by the final state).
 Near the onset (linear flutter at 27.72 m/s on this lattice) the growth and decay rates are a
-few tenths per second, so those speeds run 12-16 s; the others 3-4 s. Every finished speed is
-checkpointed (``--checkpoint``); the same command resumes. Writes
+few tenths per second, so those speeds run 12-16 s; the others 3-4 s. A leg after a run that
+decayed below a tenth of the seed starts from the seed (0.01 L), as the sweep itself does.
+Every finished speed is checkpointed (``--checkpoint``); the same command resumes. Writes
 docs/data/large_amplitude_paper_lattice.json: per run the speed, direction, duration, outcome,
 r.m.s. and peak trailing-edge w/L of the steady part, frequency, growth rate of the last half.
 
@@ -59,7 +60,13 @@ def main() -> None:
                 case, speeds, direction=direction, duration=duration, record_every=4,
                 checkpoint=folder, initial_state=state,
                 **({} if state is not None else {"initial_amplitude": 0.01}))
-            state = results[-1].final_state
+            last = results[-1]
+            # the sweep's own re-seeding rule across legs: a run that decayed below a tenth of
+            # the seed (or stopped) hands the next leg a fresh seed, not its round-off
+            decayed = last.outcome == "decay" or (
+                last.final_rms_tip_w_over_l < 0.001 and last.outcome != "lco"
+                and not (last.growth_rate_per_s or 0.0) > 0.0)
+            state = None if decayed or last.outcome == "diverged" else last.final_state
             for r in results:
                 row = {k: v for k, v in r.summary().items()
                        if k in ("speed_m_s", "outcome", "rms_tip_w_over_l", "peak_tip_w_over_l",
