@@ -130,7 +130,7 @@ def lco(
     time_step_ratio: Annotated[int | None, no_default(
         "Large-amplitude model, 3D: time step in units of dx / U, an integer (default 1, the "
         "paper's lattice; k > 1 is k times fewer steps, amplitude ~0.6 % lower per unit of k "
-        "on the paper's lattice: docs/large_amplitude.md)."
+        "on the paper's lattice: docs/large_amplitude_speed.md)."
     )] = None,
     checkpoint: CheckpointOpt = None,
     plot: PlotOpt = None,

@@ -235,7 +235,7 @@ def march_large_amplitude_3d(
         keeps its rows one element long (``lattice.wake_rows`` > k of them) and sheds k of them
         a step, their strengths interpolated in time
         (:class:`~flagflutter.aero.nonlinear.rings3d.RingSheet3D`, ``rows_per_step``). An
-        approximation (issue 14): its convergence study is in docs/large_amplitude.md.
+        approximation (issue 14): its convergence study is in docs/large_amplitude_speed.md.
     tol : float
         Convergence of the step: max-norm of the Newton correction of v_m relative to the
         max-norm of v_m (or of the velocity at t, whichever is larger).

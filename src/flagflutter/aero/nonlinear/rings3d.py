@@ -214,7 +214,7 @@ class RingSheet3D:
     rows_per_step : int
         k >= 1: the time step is k dx / U and every step sheds k wake rows one element long,
         their strengths interpolated in time (module docstring; issue 14: an approximation
-        with its convergence study in docs/large_amplitude.md). 1 is the paper's lattice.
+        with its convergence study in docs/large_amplitude_speed.md). 1 is the paper's lattice.
         Prescribed wake only; needs ``wake_rows`` > k.
     concurrent : bool
         Share a deformed lattice's step between this thread and one helper thread (the wake's
