@@ -34,7 +34,7 @@ from flagflutter.case import case_with, paper_case  # noqa: E402
 from flagflutter.large_amplitude.march3d import march_large_amplitude_3d  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
-RUNS = [(1, 1e-8), (2, 1e-8), (3, 1e-8), (4, 1e-8), (6, 1e-8), (1, 1e-6), (4, 1e-6),
+RUNS = [(1, 1e-8), (4, 1e-8), (2, 1e-8), (3, 1e-8), (6, 1e-8), (8, 1e-8), (4, 1e-6),
         (6, 1e-6)]
 
 
@@ -87,17 +87,21 @@ def main() -> None:
     ap.add_argument("--speed", type=float, default=30.0)
     ap.add_argument("--duration", type=float, default=3.0)
     ap.add_argument("--spinup", type=float, default=2.0)
+    ap.add_argument("--end-loads", action="store_true",
+                    help="loads with the surface terms of t + 1 (centred_loads=False, the "
+                         "scheme before issue 14's time-centring): ..._end_loads.json")
     args = ap.parse_args()
     n, m = (int(v) for v in args.lattice.split("x"))
     case = case_with(paper_case(), **{"lattice.chordwise": n, "lattice.spanwise": m,
                                       "lattice.wake_rows": n})
-    suffix = "" if args.lattice == "60x5" else f"_{args.lattice}"
+    suffix = ("" if args.lattice == "60x5" else f"_{args.lattice}") + (
+        "_end_loads" if args.end_loads else "")
     path = ROOT / "docs" / "data" / f"large_amplitude_time_step{suffix}.json"
     doc = json.loads(path.read_text()) if path.exists() else {}
     if "start" not in doc:
         k0 = 4
         spin = march_large_amplitude_3d(case, args.speed, args.spinup, initial_amplitude=0.2,
-                                        time_step_ratio=k0)
+                                        time_step_ratio=k0, centred_loads=not args.end_loads)
         doc = {"lattice": args.lattice, "speed_m_s": args.speed, "duration_s": args.duration,
                "spinup": {"time_step_ratio": k0, "duration_s": args.spinup},
                "start": {"a": spin.a[-1].tolist(), "adot": spin.adot[-1].tolist()},
@@ -109,7 +113,8 @@ def main() -> None:
             continue
         clock = time.perf_counter()
         r = march_large_amplitude_3d(case, args.speed, args.duration, a0=a0, adot0=adot0,
-                                     time_step_ratio=k, tol=tol)
+                                     time_step_ratio=k, tol=tol,
+                                     centred_loads=not args.end_loads)
         wall = time.perf_counter() - clock
         row = {"time_step_ratio": k, "tol": tol, "dt_s": r.dt_s, "stopped": r.stopped,
                **measure(r.t, r.tip_w_over_l),

@@ -185,6 +185,7 @@ def march_large_amplitude_3d(
     initial_amplitude: float = 0.01,
     wake: Wake3DOptions | None = None,
     time_step_ratio: int = 1,
+    centred_loads: bool = True,
     tol: float = 1e-8,
     max_coupling: int = 30,
     jacobian_every: int = 25,
@@ -236,6 +237,12 @@ def march_large_amplitude_3d(
         a step, their strengths interpolated in time
         (:class:`~flagflutter.aero.nonlinear.rings3d.RingSheet3D`, ``rows_per_step``). An
         approximation (issue 14): its convergence study is in docs/large_amplitude_speed.md.
+    centred_loads : bool
+        The lattice's loads at t + 1/2 formed with the mean of the surface's terms at t and
+        t + 1 (normals, tangential relative velocity, spanwise wake velocity; second order in
+        dt), or with those of t + 1 (False: the scheme before issue 14, whose limit-cycle
+        amplitude is first order in dt, 0.6 % low on the paper's lattice;
+        docs/large_amplitude_speed.md). The same at small amplitude.
     tol : float
         Convergence of the step: max-norm of the Newton correction of v_m relative to the
         max-norm of v_m (or of the velocity at t, whichever is larger).
@@ -290,7 +297,8 @@ def march_large_amplitude_3d(
     sheet = RingSheet3D(lat.chordwise, case.plate.width, lat.spanwise, rows,
                         lat.wake_relaxation, plate.dx, speed, case.flow.density,
                         wake if wake is not None else Wake3DOptions(),
-                        planar=aerodynamics == "linear", rows_per_step=ratio)
+                        planar=aerodynamics == "linear", rows_per_step=ratio,
+                        centred=bool(centred_loads))
     n = model.n_modes
     kmat = model.stiffness
     cmat = np.diag(2.0 * case.plate.damping_ratio * model.linear_frequencies())

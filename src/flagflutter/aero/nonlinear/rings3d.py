@@ -149,12 +149,18 @@ class RingState:
         Wake stations 0..W-1 at the strip edges, m (station 0 = body station N).
     body_corners : ndarray, shape (N + 1, m + 1, 3)
         Body ring corners, m.
+    interface : tuple of ndarray, optional
+        The surface's terms of the loads at this time level -- tangential relative velocity
+        at the ring stations (N, half) m/s, wake-induced spanwise velocity at the collocation
+        points (N, half) m/s, unit normals at the stations and at the collocation points
+        (N, 2) -- for the next step's time-centred loads (``RingSheet3D.centred``).
     """
 
     gamma: Array
     wake_gamma: Array
     wake_corners: Array
     body_corners: Array
+    interface: tuple | None = None
 
     @property
     def far_wake_circulation(self) -> Array:
@@ -216,6 +222,13 @@ class RingSheet3D:
         their strengths interpolated in time (module docstring; issue 14: an approximation
         with its convergence study in docs/large_amplitude_speed.md). 1 is the paper's lattice.
         Prescribed wake only; needs ``wake_rows`` > k.
+    centred : bool
+        Form the loads at t + 1/2 with the average of the surface's terms at t and t + 1
+        (tangential relative velocity, spanwise wake velocity, normals): second order in dt.
+        False takes them at t + 1, a lag of dt / 2 that makes the limit cycle's amplitude
+        first order in dt (0.6 % low on the paper's lattice at dt = dx / U; issue 14,
+        docs/large_amplitude_speed.md). At small amplitude both are the paper's lattice: the
+        terms differ at second order in the motion.
     concurrent : bool
         Share a deformed lattice's step between this thread and one helper thread (the wake's
         velocities and the first rows of the body matrix there, the other rows here; the
@@ -236,6 +249,7 @@ class RingSheet3D:
     planar: bool = False
     rows_per_step: int = 1
     concurrent: bool = True
+    centred: bool = True
 
     def __post_init__(self) -> None:
         for name in ("chordwise", "spanwise"):
@@ -393,7 +407,18 @@ class RingSheet3D:
         if st.shape != (n + 1, 2):
             raise InputError(f"stations: must have shape ({n + 1}, 2) (got {st.shape})")
         return RingState(np.zeros((n, m)), np.zeros((self.wake_rows, m)),
-                         self._flat_wake(st[-1]), self._corners(st))
+                         self._flat_wake(st[-1]), self._corners(st), self._rest_interface(body))
+
+    def _rest_interface(self, body: BodyPoints) -> tuple:
+        """The loads' surface terms of ``body`` in still air (no wake velocity yet)."""
+        n, half = self.chordwise, self.half
+        nv = np.asarray(body.normal_vortex, float)
+        if self.planar:
+            vt = np.full((n, half), self.speed)
+        else:
+            rel = np.array([self.speed, 0.0])[None, :] - np.asarray(body.velocity_vortex, float)
+            vt = np.repeat((rel[:, 0] * nv[:, 1] - rel[:, 1] * nv[:, 0])[:, None], half, axis=1)
+        return vt, np.zeros((n, half)), nv, np.asarray(body.normal_colloc, float)
 
     def _convect(self, state: RingState, te: Array) -> Array:
         """New wake corners: station i+1 <- old station i moved by dt V; station 0 <- te."""
@@ -500,7 +525,6 @@ class RingSheet3D:
                 v_wake_c = v_wake_c + self._grid.induced(shed, colloc, implicit)
                 v_wake_v = v_wake_v + self._grid.induced(
                     shed, np.ascontiguousarray(stations[:-1]), implicit)
-        new_state = RingState(gamma, wake_gamma, wake_corners, corners)
         # loads at t + 1/2
         g_avg = 0.5 * (gamma + state.gamma)[:, :half]
         h_avg = np.diff(np.vstack([np.zeros((1, half)), g_avg]), axis=0)
@@ -509,15 +533,26 @@ class RingSheet3D:
         mult = self.multiplicity
         if self.planar:
             vt = np.full((n, half), self.speed)
-            spanwise = np.zeros((n, half))
+            vy = np.zeros((n, half))
         else:
             v_rel = (v_wake_v[:, [0, 2]] + u_inf[[0, 2]][None, :]
                      - np.repeat(vsv, half, axis=0)).reshape(n, half, 2)
             vt = np.einsum("khd,kd->kh", v_rel, tau)
+            vy = v_wake_c[:, 1].reshape(n, half)
+        new_state = RingState(gamma, wake_gamma, wake_corners, corners, (vt, vy, nv, nc))
+        if self.centred and state.interface is not None:  # the terms at t + 1/2
+            vt0, vy0, nv0, nc0 = state.interface
+            vt, vy = 0.5 * (vt + vt0), 0.5 * (vy + vy0)
+            # the mean of the normals (not renormalised: shorter by cos(d theta / 2), second
+            # order in dt; and the paper's unnormalised (-dw/ds, 1) stays exactly linear)
+            nv, nc = 0.5 * (nv + nv0), 0.5 * (nc + nc0)
+        if self.planar:
+            spanwise = 0.0
+        else:
             g_full = 0.5 * (gamma + state.gamma)
             padded = np.hstack([np.zeros((n, 1)), g_full, np.zeros((n, 1))])
             dg = 0.5 * (padded[:, 2:] - padded[:, :-2])[:, :half]
-            spanwise = rho * v_wake_c[:, 1].reshape(n, half) * dg * self.dx
+            spanwise = rho * vy * dg * self.dx
         steady = rho * vt * h_avg * strip  # (N, half), N
         unsteady = rho * (gamma - state.gamma)[:, :half] / self.dt * self.dx * strip + spanwise
         f_v = (steady @ mult)[:, None] * nv
