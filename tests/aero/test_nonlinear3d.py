@@ -402,3 +402,49 @@ def test_concurrent_step_is_bitwise_the_serial_one() -> None:
         out.append((state.gamma, state.wake_gamma, loads.force_vortex, loads.force_colloc))
     for a, b in zip(*out, strict=True):
         assert np.array_equal(a, b)
+
+
+def _pitching_loads(rows_per_step: int, centred: bool) -> tuple[float, float]:
+    """Mean drag and r.m.s. lift (N) of the 20 x 3 deformed lattice on a flat plate pitching
+    about its leading edge, theta = 0.3 sin(omega t), omega c / U = 1, last 2 of 5 cycles."""
+    n, chord, speed, amp = 20, 0.37, 30.0, 0.3
+    sheet = RingSheet3D(n, 0.127, 3, 40, 1.0, chord / n, speed, 1.225,
+                        rows_per_step=rows_per_step, centred=centred)
+    omega = speed / chord
+    ref = sheet.reference
+    xs, xc = ref.stations[:, 0], ref.colloc[:, 0]
+
+    def body(t: float) -> BodyPoints:
+        th, thd = amp * math.sin(omega * t), amp * omega * math.cos(omega * t)
+        c, s = math.cos(th), math.sin(th)
+        nrm = np.tile([s, c], (n, 1))
+        return BodyPoints(np.stack([xs * c, -xs * s], 1), np.stack([xc * c, -xc * s], 1), nrm,
+                          nrm, np.stack([-xc * s * thd, -xc * c * thd], 1),
+                          np.stack([-xs[:-1] * s * thd, -xs[:-1] * c * thd], 1))
+
+    steps = int(round(5 * 2 * math.pi / omega / sheet.dt))
+    state = sheet.start(body(0.0))
+    drag, lift = [], []
+    for i in range(1, steps + 1):
+        state, loads = sheet.step(state, body(i * sheet.dt))
+        drag.append(loads.drag)
+        lift.append(loads.lift)
+    last = slice(steps - int(round(2 * 2 * math.pi / omega / sheet.dt)), None)
+    return float(np.mean(drag[last])), float(np.sqrt(np.mean(np.square(lift[last]))))
+
+
+def test_time_centred_loads_are_second_order_in_dt() -> None:
+    # issue 14: the loads at t + 1/2 formed with the surface's terms (normals, tangential
+    # velocity) of t + 1 lag by dt / 2: the mean drag of a plate pitching by 0.3 rad (a
+    # second-order load, the one most sensitive to the normal's direction) then converges
+    # at first order (ratio of successive differences over k = 1, 2, 4: 1.9 measured; 2 for
+    # first order) and moves by 6.7 % from k = 1 to 2. Time-centred (the mean of t and t + 1):
+    # ratio 3.4 (4 for second order), 0.43 %. Bounds: the orders told apart, 1.5x margins.
+    def ratio(centred: bool) -> tuple[float, float]:
+        d = [_pitching_loads(k, centred)[0] for k in (1, 2, 4)]
+        return (d[2] - d[1]) / (d[1] - d[0]), abs(d[1] / d[0] - 1.0)
+
+    end, end_step = ratio(False)
+    mid, mid_step = ratio(True)
+    assert 1.5 < end < 2.5 and end_step > 0.04
+    assert 2.8 < mid < 5.0 and mid_step < 0.0065
