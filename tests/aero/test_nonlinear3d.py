@@ -406,11 +406,12 @@ def test_concurrent_step_is_bitwise_the_serial_one() -> None:
 
 def _pitching_loads(rows_per_step: int, centred: bool) -> tuple[float, float]:
     """Mean drag and r.m.s. lift (N) of the 20 x 3 deformed lattice on a flat plate pitching
-    about its leading edge, theta = 0.3 sin(omega t), omega c / U = 1, last 2 of 5 cycles."""
+    about its leading edge, theta = 0.3 sin(omega t), a period of 120 dx / U (omega c / U =
+    1.05: whole periods of 120 / k steps), over the last 2 of 5 periods."""
     n, chord, speed, amp = 20, 0.37, 30.0, 0.3
     sheet = RingSheet3D(n, 0.127, 3, 40, 1.0, chord / n, speed, 1.225,
                         rows_per_step=rows_per_step, centred=centred)
-    omega = speed / chord
+    omega = 2.0 * math.pi * speed / (120 * chord / n)
     ref = sheet.reference
     xs, xc = ref.stations[:, 0], ref.colloc[:, 0]
 
@@ -422,14 +423,14 @@ def _pitching_loads(rows_per_step: int, centred: bool) -> tuple[float, float]:
                           nrm, np.stack([-xc * s * thd, -xc * c * thd], 1),
                           np.stack([-xs[:-1] * s * thd, -xs[:-1] * c * thd], 1))
 
-    steps = int(round(5 * 2 * math.pi / omega / sheet.dt))
+    steps = 5 * 120 // rows_per_step
     state = sheet.start(body(0.0))
     drag, lift = [], []
     for i in range(1, steps + 1):
         state, loads = sheet.step(state, body(i * sheet.dt))
         drag.append(loads.drag)
         lift.append(loads.lift)
-    last = slice(steps - int(round(2 * 2 * math.pi / omega / sheet.dt)), None)
+    last = slice(steps - 2 * 120 // rows_per_step, None)
     return float(np.mean(drag[last])), float(np.sqrt(np.mean(np.square(lift[last]))))
 
 
@@ -437,14 +438,14 @@ def test_time_centred_loads_are_second_order_in_dt() -> None:
     # issue 14: the loads at t + 1/2 formed with the surface's terms (normals, tangential
     # velocity) of t + 1 lag by dt / 2: the mean drag of a plate pitching by 0.3 rad (a
     # second-order load, the one most sensitive to the normal's direction) then converges
-    # at first order (ratio of successive differences over k = 1, 2, 4: 1.9 measured; 2 for
-    # first order) and moves by 6.7 % from k = 1 to 2. Time-centred (the mean of t and t + 1):
-    # ratio 3.4 (4 for second order), 0.43 %. Bounds: the orders told apart, 1.5x margins.
+    # at first order (ratio of successive differences over k = 1, 2, 4: 1.90 measured; 2 for
+    # first order) and moves by 7.8 % from k = 1 to 2. Time-centred (the mean of t and t + 1):
+    # ratio 3.38 (4 for second order), 0.50 %. Bounds: the orders told apart, 1.5x margins.
     def ratio(centred: bool) -> tuple[float, float]:
         d = [_pitching_loads(k, centred)[0] for k in (1, 2, 4)]
         return (d[2] - d[1]) / (d[1] - d[0]), abs(d[1] / d[0] - 1.0)
 
     end, end_step = ratio(False)
     mid, mid_step = ratio(True)
-    assert 1.5 < end < 2.5 and end_step > 0.04
-    assert 2.8 < mid < 5.0 and mid_step < 0.0065
+    assert 1.5 < end < 2.5 and end_step > 0.05
+    assert 2.8 < mid < 5.0 and mid_step < 0.0075
