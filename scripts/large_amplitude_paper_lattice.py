@@ -1,11 +1,13 @@
 """The up/down sweep of the paper's plate on the paper's own 60 x 5 lattice (issue 14).
 
-The full large-amplitude model (exact plate + nonlinear lattice, prescribed wake, 60 wake rows,
-dt = dx / U: the paper's lattice exactly), up from 26 to 36 m/s and back down, each speed
+The full large-amplitude model (exact plate + nonlinear lattice, prescribed wake, 60 wake rows:
+the paper's lattice; dt = 4 dx / U by default, ``--time-step-ratio``: the limit cycle at 30 m/s
+within 0.11 % in amplitude and 0.17 % in frequency of dt = dx / U,
+docs/large_amplitude_speed.md), up from 26 to 36 m/s and back down, each speed
 continued from the previous one's final state (:func:`flagflutter.large_amplitude.sweep.
 large_amplitude_sweep`, one leg per block of equal duration, chained by the final state).
 Near the onset (linear flutter at 27.72 m/s on this lattice) the growth and decay rates are a
-few tenths per second, so those speeds run 12-16 s; the others 3-4 s. A leg after a run that
+few tenths per second, so those speeds run 16-20 s; the others 3-8 s. A leg after a run that
 decayed below a tenth of the seed starts from the seed (0.01 L), as the sweep itself does.
 Every finished speed is checkpointed (``--checkpoint``); the same command resumes. Writes
 docs/data/large_amplitude_paper_lattice.json: per run the speed, direction, duration, outcome,
@@ -28,10 +30,10 @@ from flagflutter.case import paper_case  # noqa: E402
 from flagflutter.large_amplitude.sweep import large_amplitude_sweep  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
-UP = [(26.0, 3.0), (27.5, 4.0), (28.0, 16.0), (28.5, 12.0), (29.0, 4.0), (30.0, 4.0),
+UP = [(26.0, 3.0), (27.5, 6.0), (28.0, 20.0), (28.5, 16.0), (29.0, 6.0), (30.0, 4.0),
       (32.0, 3.0), (34.0, 3.0), (36.0, 3.0)]
-DOWN = [(34.0, 3.0), (32.0, 3.0), (30.0, 4.0), (29.0, 4.0), (28.5, 12.0), (28.0, 16.0),
-        (27.5, 6.0)]
+DOWN = [(34.0, 3.0), (32.0, 3.0), (30.0, 4.0), (29.0, 6.0), (28.5, 16.0), (28.0, 20.0),
+        (27.5, 8.0)]
 
 
 def legs(schedule):
@@ -50,6 +52,7 @@ def main() -> None:
     ap.add_argument("--checkpoint", default=str(ROOT / "large_amplitude_paper_checkpoint"))
     ap.add_argument("--out", default=str(ROOT / "docs" / "data"
                                          / "large_amplitude_paper_lattice.json"))
+    ap.add_argument("--time-step-ratio", type=int, default=4)
     args = ap.parse_args()
     case = paper_case()
     rows, state, clock = [], None, time.perf_counter()
@@ -57,7 +60,8 @@ def main() -> None:
         for n, (speeds, duration) in enumerate(legs(schedule)):
             folder = Path(args.checkpoint) / f"{direction}{n}"
             results = large_amplitude_sweep(
-                case, speeds, direction=direction, duration=duration, record_every=4,
+                case, speeds, direction=direction, duration=duration,
+                time_step_ratio=args.time_step_ratio,
                 checkpoint=folder, initial_state=state,
                 **({} if state is not None else {"initial_amplitude": 0.01}))
             last = results[-1]
@@ -75,7 +79,8 @@ def main() -> None:
                 row["direction"] = direction
                 rows.append(row)
                 print(json.dumps(row), flush=True)
-    doc = {"case": "paper (60 x 5 lattice, 60 wake rows, prescribed wake, dt = dx / U)",
+    doc = {"case": "paper (60 x 5 lattice, 60 wake rows, prescribed wake)",
+           "time_step_ratio": args.time_step_ratio,
            "model": "exact plate + nonlinear lattice", "runs": rows,
            "wall_s": time.perf_counter() - clock}
     Path(args.out).write_text(json.dumps(doc, indent=1) + "\n")

@@ -47,17 +47,23 @@ import numpy as np
 from flagflutter.case import Case, apply_overrides
 from flagflutter.errors import InputError
 
-__all__ = ["BenchResult", "FINE_LATTICE", "LA_DURATION_S", "large_amplitude_bench",
-           "run_bench"]
+__all__ = ["BenchResult", "FINE_LATTICE", "LA_DURATION_S", "LA_OPTIONS",
+           "large_amplitude_bench", "run_bench"]
 
 FINE_LATTICE = ["lattice.spanwise=20", "lattice.chordwise=120", "lattice.wake_rows=120"]
 QUICK_FINE_LATTICE = ["lattice.spanwise=10", "lattice.chordwise=60", "lattice.wake_rows=60"]
 LA_SPEED_M_S = 30.0
 """Flow speed of the large-amplitude march, m/s (the issue's 30 m/s, above the onset)."""
-LA_DURATION_S = 0.03
-"""Simulated time of the large-amplitude march, s: about 150-200 steps of dt = dx / U on the
-paper's lattice (``--quick``: :data:`LA_QUICK_DURATION_S`)."""
-LA_QUICK_DURATION_S = 0.01
+LA_DURATION_S = 0.1
+"""Simulated time of the large-amplitude march, s: 122 steps of dt = 4 dx / U on the paper's
+lattice, about two periods (``--quick``: :data:`LA_QUICK_DURATION_S`)."""
+LA_QUICK_DURATION_S = 0.02
+
+LA_OPTIONS = {"time_step_ratio": 4}
+"""The large-amplitude march's options in the bench (``run_bench(la_options=...)`` replaces
+them): dt = 4 dx / U, whose limit cycle on the paper's lattice at 30 m/s is within 0.11 % in
+amplitude and 0.17 % in frequency of dt = dx / U (docs/large_amplitude_speed.md): the setting
+the issue's target (5 s per simulated s) is measured with."""
 
 
 @dataclass(frozen=True)
@@ -377,7 +383,8 @@ def run_bench(
     large_amplitude : bool
         Run the large-amplitude section (:func:`large_amplitude_bench`, 0.03 s at 30 m/s).
     la_options : dict, optional
-        Keywords passed unchanged to the large-amplitude march (e.g. a longer time step).
+        Keywords passed unchanged to the large-amplitude march; default :data:`LA_OPTIONS`
+        (``{}`` for the paper's dt = dx / U).
     progress : callable, optional
         Called with the name of each benchmark as it starts.
 
@@ -502,7 +509,7 @@ def run_bench(
         say(f"large-amplitude march ({la_s:g} s at {LA_SPEED_M_S:g} m/s)")
         la = large_amplitude_bench(case, duration=la_s, repeat=repeat,
                                    linear_step_s=1e-6 * fig["full_march_us_per_step"],
-                                   **(la_options or {}))
+                                   **(LA_OPTIONS if la_options is None else la_options))
         runs["large_amplitude_march_per_step"] = la.pop("runs_s_per_step")
         fig.update({f"large_amplitude_{k}": v for k, v in la.items()})
 
