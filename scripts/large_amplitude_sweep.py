@@ -1,10 +1,12 @@
-"""Large-amplitude speed sweeps of the paper's plate, up and down (issue 8), for the report.
+"""Large-amplitude speed sweeps of the paper's plate, up and down (issue 8), for the docs.
 
 Runs :func:`flagflutter.large_amplitude.sweep.large_amplitude_sweep` on the paper case
 (3D lattice by default: ``case.model.aerodynamics = '3d'``) for each model variant, each speed
-continuing from the previous one, and writes ``src/flagflutter/data/large_amplitude_sweep.json``
--- {"meta": {...}, "variants": {label: [result dicts in run order]}} -- which the ``reproduce``
-report draws (its ``large_amplitude`` section). The results are summaries and final states;
+continuing from the previous one, and writes ``docs/data/large_amplitude_sweep.json``
+-- {"meta": {...}, "variants": {label: [result dicts in run order]}} -- the data of
+docs/large_amplitude.md ("Results for the paper's plate"). The ``reproduce`` report does not
+read it: it runs its own sweeps for the case given (``flagflutter.report.large_amplitude_stage``).
+The results are summaries and final states;
 the histories are left out to keep the package small (they stay in the checkpoint folder).
 
 Variants (``--variants``, comma list):
@@ -89,7 +91,7 @@ def main() -> None:
                     help="case override (repeatable)")
     ap.add_argument("--checkpoint", type=Path, default=Path("large_amplitude_checkpoint"))
     ap.add_argument("--out", type=Path,
-                    default=ROOT / "src" / "flagflutter" / "data" / "large_amplitude_sweep.json")
+                    default=ROOT / "docs" / "data" / "large_amplitude_sweep.json")
     ap.add_argument("--no-flutter", action="store_true",
                     help="skip the linear flutter speed of the same case (for the figure)")
     args = ap.parse_args()

@@ -394,22 +394,16 @@ def test_figure_markers_per_variant_and_leg(tmp_path):
     assert out.stat().st_size > 10_000
 
 
-# --- the script, the report stage and its section -----------------------------------------
+# --- the script (its data are the docs'; the report runs its own sweeps) ------------------
 
 
-def test_script_output_feeds_the_report_stage_figure_and_page(tmp_path):
-    """scripts/large_amplitude_sweep.py on a tiny 2D case writes the file format the report
-    reads; the stage turns it into datasets and numbers (3 runs of a 'both' sweep of 2
-    speeds), the figure is drawn and the page section labels it as precomputed."""
+def test_script_writes_the_docs_sweep_file(tmp_path):
+    """scripts/large_amplitude_sweep.py on a tiny 2D case writes {"meta", "variants"}: one
+    variant, the 3 runs of a 'both' sweep of 2 speeds in run order (8, 9, 8 m/s)."""
     import os
     import subprocess
     import sys
     from pathlib import Path
-
-    from flagflutter.report.figures import draw_all
-    from flagflutter.report.large_amplitude_stage import stage_large_amplitude
-    from flagflutter.report.page import Page, _sec_large_amplitude
-    from flagflutter.report.reference import load_reference
 
     root = Path(__file__).resolve().parents[2]
     out = tmp_path / "sweep.json"
@@ -425,34 +419,24 @@ def test_script_output_feeds_the_report_stage_figure_and_page(tmp_path):
     doc = json.loads(out.read_text())
     assert list(doc["variants"]) == ["exact plate + nonlinear lattice"]
     assert doc["meta"]["command"].startswith("python scripts/large_amplitude_sweep.py")
-    case = _tiny_2d(**{"plate.damping_ratio": Case().plate.damping_ratio})
-    st = stage_large_amplitude(case, path=str(out), sha256="x")
-    ds = st.datasets["large_amplitude_v1"]
-    assert list(ds["speed"].values) == [8.0, 9.0, 8.0]
-    assert list(ds["direction"].values) == ["up", "up", "down"]
-    assert st.numbers["large_amplitude_v1_runs"] == 3
-    assert st.numbers["large_amplitude_case_matches"] is True
-    refs = load_reference()
-    done, failed = draw_all(st.datasets, st.numbers, refs, tmp_path / "fig",
-                            keys=["large_amplitude"])
-    assert failed == {} and (tmp_path / "fig" / "large_amplitude.png").stat().st_size > 10_000
-    pg = Page(st.numbers, refs, done, failed)
-    _sec_large_amplitude(pg)
-    html = "".join(pg.parts)
-    assert "Precomputed" in html and "large_amplitude.png" in html
-    # without the file: one line, no figure, no warning
-    pg = Page({}, refs, {}, {})
-    _sec_large_amplitude(pg)
-    assert len(pg.parts) == 2 and "Not in this report" in pg.parts[1]
-    assert draw_all({}, {}, refs, tmp_path / "none", keys=["large_amplitude"]) == ({}, {})
+    rows = doc["variants"]["exact plate + nonlinear lattice"]
+    assert [r["speed_m_s"] for r in rows] == [8.0, 9.0, 8.0]
+    assert [r["direction"] for r in rows] == ["up", "up", "down"]
 
 
-def test_plan_has_the_stage_exactly_when_the_file_is_shipped():
-    from flagflutter.report.large_amplitude_stage import large_amplitude_file
+def test_plan_runs_the_sweeps_itself():
+    """The report's plan has one live sweep stage per variant that carries the argument (the
+    full model and the paper's coupling), and the package ships no sweep file."""
+    from importlib import resources
+
     from flagflutter.report.stages import plan
 
-    ids = [s.id for s in plan(quick=True)]
-    assert ("large_amplitude" in ids) == large_amplitude_file().is_file()
+    for quick in (True, False):
+        la = [s for s in plan(quick=quick) if s.function == "large_amplitude"]
+        assert [s.options["variant"] for s in la] == ["full", "paper"]
+        assert all(s.options["coarse"] is quick for s in la)
+        assert not any("path" in s.options for s in la)
+    assert not resources.files("flagflutter").joinpath("data/large_amplitude_sweep.json").is_file()
 
 
 def test_cli_interface_paper_on_the_planar_3d_lattice(runner):

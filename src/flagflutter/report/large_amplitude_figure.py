@@ -157,13 +157,19 @@ def save_large_amplitude_figure(path: str | Path, variants: Mapping[str, Sequenc
 
 
 def fig_large_amplitude(data, nums, refs, out):
-    """The report's figure of the precomputed large-amplitude sweeps (the datasets of
-    :mod:`.large_amplitude_stage`); None (no figure) without them."""
+    """The report's figure of the large-amplitude sweeps run by the report (the datasets
+    ``large_amplitude_<variant>`` of :mod:`.large_amplitude_stage`); None (no figure) without
+    them."""
+    from flagflutter.report.large_amplitude_stage import VARIANTS
+
     variants = {}
-    for k in range(1, 1 + len(nums.get("large_amplitude_variants") or [])):
-        ds = data.get(f"large_amplitude_v{k}")
+    flutter = None
+    for v in VARIANTS:
+        ds = data.get(f"large_amplitude_{v}")
         if ds is None:
             continue
+        flutter = flutter if flutter is not None else nums.get(
+            f"large_amplitude_{v}_flutter_speed_m_s")
         variants[str(ds.attrs["label"])] = [
             {"speed_m_s": float(u), "direction": str(d), "outcome": str(o),
              "rms_tip_w_over_l": None if np.isnan(a) else float(a),
@@ -178,9 +184,8 @@ def fig_large_amplitude(data, nums, refs, out):
            "lowest_large_speed_m_s": ref_value(refs, "experiment_large_lco_lowest_speed_m_s"),
            "small_lco_band_m_s": (min(small), max(small)) if small else None}
     fig, axes = new_figure(11.0, 5.2, 1, 2)
-    draw_large_amplitude(axes[0], variants, experiment=exp,
-                         flutter_speed_m_s=nums.get("large_amplitude_flutter_speed_m_s"))
-    fig.suptitle("large-amplitude model (precomputed sweeps): filled triangles up-sweep, open "
+    draw_large_amplitude(axes[0], variants, experiment=exp, flutter_speed_m_s=flutter)
+    fig.suptitle("large-amplitude model, sweeps of this run: filled triangles up-sweep, open "
                  "down-sweep, x stopped", fontsize=10)
     fig.legend(fontsize=7, loc="outside lower center", ncols=3)
     return save_figure(fig, out, "large_amplitude")

@@ -184,17 +184,8 @@ def _sec_nx(pg: Page) -> None:
                "flutter_nx", rows=rows)
 
 
-def _sec_convergence(pg: Page, precomputed: Mapping[str, Any] | None) -> None:
-    studies = []
-    if precomputed:
-        for title, rows in precomputed["studies"].items():
-            studies.append((title, [
-                dict(changes=", ".join(f"{k}={v}" for k, v in r.get("changes", {}).items())
-                     or "-", speed=r.get("flutter_speed_m_s"),
-                     frequency=r.get("flutter_frequency_hz"))
-                for r in rows]))
-    pg.section("convergence", "Lattice convergence of the flutter speed", "convergence",
-               precomputed=precomputed, studies=studies)
+def _sec_convergence(pg: Page) -> None:
+    pg.section("convergence", "Lattice convergence of the flutter speed", "convergence")
 
 
 def _sec_2d(pg: Page) -> None:
@@ -272,17 +263,57 @@ def _sec_branches(pg: Page) -> None:
                "branches", rows=rows)
 
 
-_SWEEP_NUMBERS = ("onset_up_m_s", "largest_jump_up_m_s", "largest_jump_up_ratio",
-                  "lowest_down_m_s", "largest_rms", "stopped_runs", "runs",
-                  "up_down_largest_difference", "up_down_compared", "label")
+_SWEEP_NUMBERS = ("label", "chordwise", "spanwise", "wake_rows", "modes", "dt_s",
+                  "duration_per_speed_s", "initial_amplitude", "coarse", "march_options",
+                  "speed_ratios", "flutter_speed_m_s", "flutter_frequency_hz", "speeds_m_s",
+                  "runs", "onset_up_m_s", "lowest_down_m_s", "lowest_speed_m_s",
+                  "largest_rise_up_m_s", "largest_rise_up_from_m_s", "largest_rise_up_ratio",
+                  "largest_rms", "oscillating_runs", "stopped_runs", "up_down_compared_m_s",
+                  "up_down_largest_difference", "up_down_largest_difference_m_s",
+                  "up_down_hysteresis_m_s", "up_down_undecided_m_s", "unsettled_speeds_m_s",
+                  "unsettled_directions", "unsettled_outcomes", "tol", "conclusion",
+                  "conclusion_kind", "steps", "sweep_seconds", "cost_per_step_mean_s")
 """The numbers of a large-amplitude sweep variant the section shows."""
 
+_VERDICTS = (("up_down_agree_m_s", "agree"), ("up_down_differ_m_s", "differ"),
+             ("up_down_hysteresis_m_s", "hysteresis"), ("up_down_undecided_m_s", "undecided"))
 
-def _sec_large_amplitude(pg: Page) -> None:
-    names = pg.n("large_amplitude_variants") or []
+
+def _la_table(ds: Any, nums: Mapping[str, Any], prefix: str) -> list[dict[str, Any]]:
+    """Per speed (ascending): the up and the down run (outcome, r.m.s., frequency) and the
+    verdict of their comparison (:func:`~flagflutter.report.large_amplitude_rules.
+    compare_up_down`)."""
+    verdict = {float(u): name for key, name in _VERDICTS for u in nums.get(prefix + key) or []}
+    runs: dict[float, dict[str, Any]] = {}
+    for k in range(ds.sizes["run"]):
+        u = float(ds["speed"].values[k])
+        row = runs.setdefault(u, dict(speed=u, up=None, down=None, verdict=verdict.get(u, "")))
+        rms, f = float(ds["rms"].values[k]), float(ds["frequency"].values[k])
+        row[str(ds["direction"].values[k])] = dict(
+            outcome=str(ds["outcome"].values[k]), rms=None if math.isnan(rms) else rms,
+            frequency=None if math.isnan(f) else f,
+            growth=fnum(float(ds["growth_rate"].values[k])))
+    return [runs[u] for u in sorted(runs)]
+
+
+def _sec_large_amplitude(pg: Page, data: Mapping[str, Any] | None = None) -> None:
+    from flagflutter.report.large_amplitude_stage import VARIANTS as LA
+
+    data = data or {}
     small = pg.r("experiment_small_lco_speeds_m_s") or []
-    variants = [{key: pg.n(f"large_amplitude_v{k}_{key}") for key in _SWEEP_NUMBERS}
-                for k in range(1, len(names) + 1)]
+    variants = []
+    for v in LA:
+        p = f"large_amplitude_{v}_"
+        if pg.n(p + "label") is None:
+            continue
+        row = {key: pg.n(p + key) for key in _SWEEP_NUMBERS}
+        row["id"] = v
+        ds = data.get(f"large_amplitude_{v}")
+        row["table"] = _la_table(ds, pg.nums, p) if ds is not None else []
+        row["unsettled"] = list(zip(row["unsettled_speeds_m_s"] or [],
+                                    row["unsettled_directions"] or [],
+                                    row["unsettled_outcomes"] or [], strict=False))
+        variants.append(row)
     pg.section("large_amplitude",
                "Beyond the paper: large-amplitude model, speed sweeps up and down",
                "large_amplitude", variants=variants,
@@ -324,7 +355,7 @@ def _sec_refs(pg: Page) -> None:
 
 
 def write_page(path: Path, *, data, nums, refs, summary, figures, failed, files, case_toml,
-               quick, stage_info, timings, total_seconds, precomputed) -> None:
+               quick, stage_info, timings, total_seconds) -> None:
     """Write ``index.html``.
 
     Parameters
@@ -332,7 +363,7 @@ def write_page(path: Path, *, data, nums, refs, summary, figures, failed, files,
     path : Path
         The page's file.
     data : dict
-        The run's datasets (not shown on the page; accepted for the caller's convenience).
+        The run's datasets (the large-amplitude section tabulates its sweeps' runs).
     nums, refs : dict
         The run's headline numbers and the reference values.
     summary : dict
@@ -351,9 +382,6 @@ def write_page(path: Path, *, data, nums, refs, summary, figures, failed, files,
         This run's timings, the stages' and the figures' and page's.
     total_seconds : float
         Wall time of the run.
-    precomputed : dict or None
-        The repository's precomputed convergence study (``source``, ``script``, ``file``,
-        ``studies``), when there is one.
     """
     from flagflutter.version import __version__
 
@@ -364,14 +392,14 @@ def write_page(path: Path, *, data, nums, refs, summary, figures, failed, files,
     _sec_forced(pg)
     _sec_flutter(pg)
     _sec_nx(pg)
-    _sec_convergence(pg, precomputed)
+    _sec_convergence(pg)
     _sec_2d(pg)
     _sec_lco(pg)
     _sec_sweeps(pg)
     _sec_exp(pg)
     _sec_runaway(pg)
     _sec_branches(pg)
-    _sec_large_amplitude(pg)
+    _sec_large_amplitude(pg, data)
     _sec_units(pg)
     _sec_settings(pg, quick, stage_info, timings, total_seconds, files, case_toml)
     _sec_refs(pg)

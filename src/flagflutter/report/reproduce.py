@@ -141,6 +141,7 @@ def reproduce(
     *,
     stages: list[StageSpec] | None = None,
     jobs: int | None = None,
+    large_amplitude: dict[str, Any] | None = None,
 ) -> ReproduceResult:
     """Run every analysis of the paper on ``case`` and write the report folder ``out``.
 
@@ -159,6 +160,9 @@ def reproduce(
         Replace the plan (tests use tiny settings); ``quick`` is then only a label.
     jobs : int, optional
         Worker processes (default: ``min(2, cpu count)``; 1 runs everything in this process).
+    large_amplitude : dict, optional
+        Settings of the large-amplitude sweeps (lattice, duration, speeds, variants, march
+        options: :func:`~flagflutter.report.stages.large_amplitude_specs`); not with ``stages``.
 
     Returns
     -------
@@ -172,7 +176,7 @@ def reproduce(
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     cache = StageCache(out / "cache")
-    specs = list(stages) if stages is not None else plan(quick)
+    specs = list(stages) if stages is not None else plan(quick, large_amplitude)
     jobs = jobs if jobs is not None else min(2, os.cpu_count() or 1)
     jobs = max(1, int(jobs))
     case_toml = case_to_toml(case)
@@ -233,7 +237,6 @@ def reproduce(
     run_info = {"version": __version__, "quick": bool(quick), "case_name": case.name,
                 "case_hash": stage_key("case", case_toml, {}, "")}
     summary = write_summary(out / "summary.json", nums, refs, run_info)
-    precomputed = _copy_precomputed(out / "data")
     stage_info = [(s, _stored_meta(cache, s.id, keys[s.id])) for s in specs]
     timings["page"] = StageTiming("page", "data files, summary and page",
                                   time.perf_counter() - t0, False)
@@ -244,8 +247,7 @@ def reproduce(
          "stages": [t.__dict__ for t in ordered]}, indent=1), "utf-8")
     write_page(out / "index.html", data=data, nums=nums, refs=refs, summary=summary,
                figures=done, failed=failed, files=files, case_toml=case_toml, quick=quick,
-               stage_info=stage_info, timings=ordered, total_seconds=total,
-               precomputed=precomputed)
+               stage_info=stage_info, timings=ordered, total_seconds=total)
     emit("done", "page", {"seconds": timings["page"].seconds, "cached": False})
     return ReproduceResult(out=out, summary=summary, timings=ordered, seconds=total,
                            figures_failed=failed)
@@ -317,23 +319,6 @@ def _export_data(cache: StageCache, entries, folder: Path) -> dict[str, dict[str
             files[name] = {"stage": stage, "netcdf": nc.name, "csv": csvs,
                            "title": str(ds.attrs.get("title", ""))}
     return files
-
-
-def _copy_precomputed(folder: Path) -> dict[str, Any] | None:
-    """The repository's finished convergence study, if this is a source checkout."""
-    src = Path(__file__).resolve().parents[3] / "docs" / "data"  # src/flagflutter/report/
-    path = src / "flutter_convergence.json"
-    if not path.is_file():
-        return None
-    dest = folder / "precomputed_flutter_convergence.json"
-    shutil.copyfile(path, dest)
-    try:
-        studies = json.loads(path.read_text("utf-8"))
-    except ValueError:
-        return None
-    return {"file": dest.name, "studies": studies,
-            "script": "scripts/flutter_convergence.py",
-            "source": "docs/data/flutter_convergence.json"}
 
 
 def load_stage(out: str | Path, stage: str) -> StageOutput | None:

@@ -26,7 +26,8 @@ from flagflutter.report.cubic_stages import (
     stage_lco_runaway,
     stage_lco_sweep,
 )
-from flagflutter.report.large_amplitude_stage import large_amplitude_file, stage_large_amplitude
+from flagflutter.report.large_amplitude_stage import VARIANTS as LA_VARIANTS
+from flagflutter.report.large_amplitude_stage import stage_large_amplitude
 from flagflutter.report.linear_stages import (
     stage_aero2d,
     stage_convergence,
@@ -37,7 +38,8 @@ from flagflutter.report.linear_stages import (
 )
 from flagflutter.report.reference import reference_value
 
-__all__ = ["STAGES", "StageSpec", "plan", "run_stage_function"]
+__all__ = ["LARGE_AMPLITUDE_FULL", "LARGE_AMPLITUDE_QUICK", "STAGES", "StageSpec",
+           "large_amplitude_specs", "plan", "run_stage_function"]
 
 
 STAGES: dict[str, Callable[..., StageOutput]] = {
@@ -84,13 +86,65 @@ def _speed_list(lo: float, hi: float, step: float) -> list[float]:
     return [round(lo + i * step, 6) for i in range(k + 1)]
 
 
-def plan(quick: bool = False) -> list[StageSpec]:
+LARGE_AMPLITUDE_FULL: dict[str, Any] = dict(
+    variants=["full", "paper"], chordwise=30, spanwise=4, wake_rows=30, duration=2.0,
+    speed_ratios=[0.93, 0.97, 1.01, 1.03, 1.06, 1.1, 1.16, 1.22, 1.3],
+    initial_amplitude=0.01, march_options={}, coarse=False)
+"""Large-amplitude sweeps of the full run: the lattice, simulated seconds per speed, speeds as
+multiples of that lattice's U_f (denser near U_f), variants (keys of
+:data:`flagflutter.report.large_amplitude_stage.VARIANTS`) and options passed to the march.
+The lattice is a stand-in until a convergence study of the LCO amplitude chooses it (issue 14:
+within 2 % of the paper lattice's amplitude at 30 m/s)."""
+
+LARGE_AMPLITUDE_QUICK: dict[str, Any] = dict(
+    LARGE_AMPLITUDE_FULL, chordwise=10, spanwise=2, wake_rows=10, duration=1.0,
+    speed_ratios=[0.93, 0.98, 1.02, 1.06, 1.12, 1.2, 1.3], coarse=True)
+"""The quick run's: a coarse lattice (labelled so on the page), 1 s per speed."""
+
+
+def large_amplitude_specs(quick: bool = False,
+                          settings: dict[str, Any] | None = None) -> list[StageSpec]:
+    """One stage per large-amplitude variant (they run side by side on the report's workers).
+
+    ``settings`` overrides keys of :data:`LARGE_AMPLITUDE_FULL` (or :data:`LARGE_AMPLITUDE_QUICK`
+    when ``quick``): ``variants``, ``chordwise``, ``spanwise``, ``wake_rows``, ``duration``,
+    ``speed_ratios``, ``initial_amplitude``, ``march_options``, ``coarse``.
+    """
+    conf = dict(LARGE_AMPLITUDE_QUICK if quick else LARGE_AMPLITUDE_FULL)
+    unknown = set(settings or {}) - set(conf)
+    if unknown:
+        raise ValueError(f"large_amplitude: unknown settings {sorted(unknown)}; "
+                         f"allowed: {', '.join(conf)}")
+    conf.update(settings or {})
+    variants = list(conf.pop("variants"))
+    bad = [v for v in variants if v not in LA_VARIANTS]
+    if bad:
+        raise ValueError(f"large_amplitude variants: {', '.join(LA_VARIANTS)} (got {bad})")
+    # relative cost: rings x simulated seconds (the planar lattice about half the full's)
+    rings = (conf["chordwise"] or 60) * (conf["spanwise"] or 5)
+    runs = 2 * len(conf["speed_ratios"]) - 1
+    specs = []
+    for v in variants:
+        cost = 0.05 * rings * runs * conf["duration"] * (1.0 if v in ("full", "linear_plate")
+                                                          else 0.5)
+        lattice = f"{conf['chordwise']} x {conf['spanwise']}"
+        specs.append(StageSpec(f"large_amplitude_{v}", "large_amplitude",
+                               dict(variant=v, **conf), cost,
+                               f"large-amplitude sweep up and down, {LA_VARIANTS[v][0]} "
+                               f"({lattice}{', coarse' if conf['coarse'] else ''})"))
+    return specs
+
+
+def plan(quick: bool = False,
+         large_amplitude: dict[str, Any] | None = None) -> list[StageSpec]:
     """The stages of a run and their settings (quick: coarser; see the report's notes).
 
     The paper's speeds and forcing come from the reference file: LCO at
     ``lco_speed_m_s`` (30 m/s) and at the same ratio U / U_f as the paper,
     ``lco_speed_m_s / flutter_speed_m_s`` (30 / 29.5); forced response of amplitude
     ``forced_amplitude_f0`` from ``forced_start_hz`` to ``forced_stop_hz``.
+    ``large_amplitude`` changes the settings of the large-amplitude sweeps
+    (:func:`large_amplitude_specs`).
     """
     u_lco = float(reference_value("lco_speed_m_s"))
     ratio = u_lco / float(reference_value("flutter_speed_m_s"))
@@ -172,12 +226,5 @@ def plan(quick: bool = False) -> list[StageSpec]:
                                                                               "stiffness"],
                                 probe_duration=10.0 if not quick else 5.0),
                            5, "runaway with the inertia nonlinearity"))
-    la = large_amplitude_file()
-    if la.is_file():  # precomputed (scripts/large_amplitude_sweep.py); skipped when absent
-        import hashlib
-
-        specs.append(StageSpec("large_amplitude", "large_amplitude",
-                               dict(path=str(la), sha256=hashlib.sha256(
-                                   la.read_bytes()).hexdigest()),
-                               0.1, "large-amplitude sweeps (precomputed)"))
+    specs.extend(large_amplitude_specs(quick, large_amplitude))
     return specs
