@@ -39,7 +39,8 @@ HEADLINE_OURS = [
     "lco_rom_stiffness_ratio_speed_ratio", "nx2_flutter_full_speed_m_s",
     "sweep_stiffness_nx3_flutter_speed_m_s", "runaway_full_diverged_runs",
     "subcritical_full_smallest_diverging_amplitude", "branch_rom_stiffness_criticality",
-    "branch_rom_full_lyapunov_per_s",
+    "branch_rom_full_lyapunov_per_s", "large_amplitude_full_conclusion",
+    "large_amplitude_full_onset_up_m_s", "large_amplitude_paper_conclusion_kind",
 ]
 HEADLINE_PAPER = [
     "paper.flutter_speed_m_s", "paper.flutter_frequency_hz", "paper.lco_rms_full",
@@ -53,7 +54,7 @@ EXPECTED_FIGURES = [
     "fig05_modes_convergence", "flutter_mode", "lattice_convergence", "aero_2d_vs_3d",
     "fig15a_lco_history", "fig15b_lco_fft", "fig16_chord_rms", "fig17_lco_nx",
     "fig18_stiffness_history", "fig19_amplitude_speed", "fig20_frequency_speed", "runaway",
-    "branches",
+    "branches", "large_amplitude",
 ]
 
 
@@ -79,6 +80,9 @@ def _tiny_plan():
         opts.update(tiny.get(s.id, {}))
         if s.function == "forced":
             opts.update(forced)
+        if s.function == "large_amplitude":  # a few seconds: bookkeeping, not physics
+            opts.update(chordwise=6, spanwise=1, wake_rows=6, duration=0.05,
+                        speed_ratios=[0.95, 1.1])
         out.append(replace(s, options=opts))
     return out
 
@@ -129,6 +133,9 @@ def check_report(out: Path, summary: dict) -> None:
                 assert "units" in var.attrs and "long_name" in var.attrs, (nc.name, name)
     assert list((out / "data").glob("*.csv"))
     assert (out / "case.toml").is_file() and (out / "timings.json").is_file()
+    # only what the run computed: no copies of the repository's precomputed files
+    assert not list((out / "data").glob("precomputed*")), "report data must come from the run"
+    assert not any("sha256" in k or "case_matches" in k for k in summary)
 
 
 def test_reproduce_tiny_end_to_end(tmp_path: Path) -> None:
