@@ -107,6 +107,10 @@ def test_rules_two_runs_approaching_one_state_are_not_hysteresis():
     rows = [_run(28.0, "up", "decay", 0.0, -1.0),
             _run(28.0, "down", "not_converged", 0.05, -0.2, duration=2.0)]
     assert compare_up_down(rows, 0.01)[0]["verdict"] == "undecided"
+    # both below the seed and shrinking: both decay (short runs end before "decay" is settled)
+    rows = [_run(26.0, "up", "not_converged", 0.003, -0.5),
+            _run(26.0, "down", "not_converged", 0.002, -0.6)]
+    assert compare_up_down(rows, 0.01)[0]["verdict"] == "decay"
     n = sweep_numbers([_run(26.0, "up", "decay", 0.0, -2.0)], 0.01)
     assert conclusion(n)[0] == "no_oscillation"
 

@@ -15,11 +15,12 @@ Definitions (the section repeats them):
   speeds into an oscillating run (from ``floor`` when the run before was smaller);
 * **up against down**, at each speed run both ways: both settled -> they *agree* if the
   r.m.s. differ by at most ``tol`` relative to the larger (two decays agree), else they
-  *differ*; otherwise the pair is *hysteresis* if the up run decays (settled decay, or below
-  ``floor`` and shrinking) while the down run oscillates and is not decaying (growth rate at
-  least ``-ln(1/0.9) / duration``: it would lose less than 10 % over the run), and *undecided*
-  in every other case (e.g. up growing and down decaying towards each other: one attractor
-  approached from both sides, not yet reached).
+  *differ*; otherwise the pair is *decay* if both runs decay (settled decay, or below
+  ``floor`` and shrinking), *hysteresis* if the up run decays while the down run oscillates and
+  is not decaying (settled, or a growth rate of at least ``-ln(1/0.9) / duration``: it would
+  lose less than 10 % over the run), and *undecided* in every other case (e.g. up growing and
+  down decaying towards each other: one attractor approached from both sides, not yet
+  reached).
 
 The conclusion (:func:`conclusion`) is chosen from those: no oscillation at all; hysteresis
 (settled pairs whose down run is the larger, or hysteresis pairs); settled pairs that differ
@@ -55,6 +56,12 @@ def _osc(r: Mapping[str, Any], floor: float) -> bool:
     return r.get("outcome") != "diverged" and a is not None and a >= floor
 
 
+def _decays(r: Mapping[str, Any], floor: float) -> bool:
+    """Settled to a decay, or below ``floor`` and shrinking."""
+    g = finite(r.get("growth_rate_per_s"))
+    return r.get("outcome") == "decay" or (not _osc(r, floor) and g is not None and g < 0)
+
+
 def _decaying_limit(r: Mapping[str, Any]) -> float:
     d = finite(r.get("duration_s"))
     return -math.log(1.0 / 0.9) / d if d else 0.0
@@ -69,7 +76,7 @@ def compare_up_down(rows: Sequence[Mapping[str, Any]], floor: float,
     list of dict
         ``speed_m_s``, ``up``, ``down`` (the rows), ``difference`` (relative, of the
         last-window r.m.s.; None when both are zero) and ``verdict``: "agree", "differ",
-        "hysteresis" or "undecided" (module docstring).
+        "decay", "hysteresis" or "undecided" (module docstring).
     """
     up = {float(r["speed_m_s"]): r for r in rows if r.get("direction", "up") == "up"}
     down = {float(r["speed_m_s"]): r for r in rows if r.get("direction") == "down"}
@@ -84,12 +91,12 @@ def compare_up_down(rows: Sequence[Mapping[str, Any]], floor: float,
             both_decay = a["outcome"] == b["outcome"] == "decay"
             verdict = "agree" if both_decay or (diff is not None and diff <= tol) else "differ"
         else:
-            g_a, g_b = finite(a.get("growth_rate_per_s")), finite(b.get("growth_rate_per_s"))
-            up_decays = a.get("outcome") == "decay" or (
-                not _osc(a, floor) and g_a is not None and g_a < 0)
+            up_decays, down_decays = _decays(a, floor), _decays(b, floor)
+            g_b = finite(b.get("growth_rate_per_s"))
             down_kept = _osc(b, floor) and (b.get("outcome") == "lco" or (
                 g_b is not None and g_b >= _decaying_limit(b)))
-            verdict = "hysteresis" if up_decays and down_kept else "undecided"
+            verdict = ("decay" if up_decays and down_decays else
+                       "hysteresis" if up_decays and down_kept else "undecided")
         out.append(dict(speed_m_s=u, up=a, down=b, difference=diff, verdict=verdict))
     return out
 
@@ -161,6 +168,7 @@ def sweep_numbers(rows: Sequence[Mapping[str, Any]], floor: float = 0.01,
         "up_down_differ_m_s": speeds("differ"),
         "up_down_differ_down_larger_m_s": [p["speed_m_s"] for p in pairs
                                            if p["verdict"] == "differ" and bigger_down(p)],
+        "up_down_decay_m_s": speeds("decay"),
         "up_down_hysteresis_m_s": speeds("hysteresis"),
         "up_down_undecided_m_s": speeds("undecided"),
         "unsettled_speeds_m_s": [float(r["speed_m_s"]) for r in unsettled],

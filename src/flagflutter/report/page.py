@@ -276,7 +276,8 @@ _SWEEP_NUMBERS = ("label", "chordwise", "spanwise", "wake_rows", "modes", "dt_s"
 """The numbers of a large-amplitude sweep variant the section shows."""
 
 _VERDICTS = (("up_down_agree_m_s", "agree"), ("up_down_differ_m_s", "differ"),
-             ("up_down_hysteresis_m_s", "hysteresis"), ("up_down_undecided_m_s", "undecided"))
+             ("up_down_decay_m_s", "both decay"), ("up_down_hysteresis_m_s", "hysteresis"),
+             ("up_down_undecided_m_s", "undecided"))
 
 
 def _la_table(ds: Any, nums: Mapping[str, Any], prefix: str) -> list[dict[str, Any]]:
