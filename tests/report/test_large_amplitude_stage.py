@@ -157,3 +157,22 @@ def test_stage_on_a_tiny_lattice_gives_datasets_numbers_and_section(tmp_path):
     assert "Coarse lattice" in html and "6 x 1 rings with 6 wake rows" in html
     # no fixed claims left on the page
     assert "supercritical" not in html and "Precomputed" not in html
+
+
+def test_settings_choose_variants_and_reject_unknown_keys():
+    from flagflutter.errors import InputError
+    from flagflutter.report.stages import large_amplitude_specs
+
+    specs = large_amplitude_specs(False, {"variants": ["full", "planar", "linear_plate"],
+                                          "duration": 3.0, "march_options": {"tol": 1e-9}})
+    assert [s.id for s in specs] == ["large_amplitude_full", "large_amplitude_planar",
+                                     "large_amplitude_linear_plate"]
+    assert all(s.options["duration"] == 3.0 and s.options["march_options"] == {"tol": 1e-9}
+               for s in specs)
+    quick = large_amplitude_specs(True)
+    assert (quick[0].options["chordwise"], quick[0].options["spanwise"]) == (10, 2)
+    assert "coarse" in quick[0].title
+    with pytest.raises(InputError, match="large_amplitude: settings .*got \\['lattice'\\]"):
+        large_amplitude_specs(False, {"lattice": 5})
+    with pytest.raises(InputError, match="large_amplitude.variants"):
+        large_amplitude_specs(False, {"variants": ["cubic"]})

@@ -177,7 +177,7 @@ def stage_large_amplitude(
         p + "conclusion_kind": kind, p + "conclusion": sentence,
         p + "sweep_seconds": seconds, p + "steps": steps,
         p + "dt_s": finite(rows[0].get("dt_s")) if rows else None,
-        p + "cost_per_step_mean_s": seconds / steps if steps else None,
+        p + "cost_per_step_seconds": seconds / steps if steps else None,
     })
     out.datasets[f"large_amplitude_{variant}"] = _dataset(
         rows, label, {"variant": variant, "flutter_speed_m_s": u_f,

@@ -272,7 +272,7 @@ _SWEEP_NUMBERS = ("label", "chordwise", "spanwise", "wake_rows", "modes", "dt_s"
                   "up_down_largest_difference", "up_down_largest_difference_m_s",
                   "up_down_hysteresis_m_s", "up_down_undecided_m_s", "unsettled_speeds_m_s",
                   "unsettled_directions", "unsettled_outcomes", "tol", "conclusion",
-                  "conclusion_kind", "steps", "sweep_seconds", "cost_per_step_mean_s")
+                  "conclusion_kind", "steps", "sweep_seconds", "cost_per_step_seconds")
 """The numbers of a large-amplitude sweep variant the section shows."""
 
 _VERDICTS = (("up_down_agree_m_s", "agree"), ("up_down_differ_m_s", "differ"),

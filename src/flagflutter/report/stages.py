@@ -18,6 +18,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from flagflutter.case import Case
+from flagflutter.errors import InputError
 from flagflutter.report.cache import StageOutput
 from flagflutter.report.cubic_stages import (
     stage_branches,
@@ -113,13 +114,14 @@ def large_amplitude_specs(quick: bool = False,
     conf = dict(LARGE_AMPLITUDE_QUICK if quick else LARGE_AMPLITUDE_FULL)
     unknown = set(settings or {}) - set(conf)
     if unknown:
-        raise ValueError(f"large_amplitude: unknown settings {sorted(unknown)}; "
-                         f"allowed: {', '.join(conf)}")
+        raise InputError(f"large_amplitude: settings {', '.join(conf)} (got {sorted(unknown)})",
+                         field="large_amplitude")
     conf.update(settings or {})
     variants = list(conf.pop("variants"))
     bad = [v for v in variants if v not in LA_VARIANTS]
     if bad:
-        raise ValueError(f"large_amplitude variants: {', '.join(LA_VARIANTS)} (got {bad})")
+        raise InputError(f"large_amplitude.variants: {', '.join(LA_VARIANTS)} (got {bad})",
+                         field="large_amplitude.variants")
     # relative cost: rings x simulated seconds (the planar lattice about half the full's)
     rings = (conf["chordwise"] or 60) * (conf["spanwise"] or 5)
     runs = 2 * len(conf["speed_ratios"]) - 1
