@@ -176,3 +176,24 @@ def test_settings_choose_variants_and_reject_unknown_keys():
         large_amplitude_specs(False, {"lattice": 5})
     with pytest.raises(InputError, match="large_amplitude.variants"):
         large_amplitude_specs(False, {"variants": ["cubic"]})
+
+
+def test_rules_on_the_docs_sweeps_of_the_paper_plate():
+    """The docs' 20 x 3 sweeps (docs/large_amplitude.md, 4 s a speed): the rules give the
+    docs' reading -- the full model one cycle up and down (within 1.1 % where both settled),
+    the paper's coupling a jump at 28.5 m/s kept down to the lowest speed run, 26 m/s."""
+    import json
+    from pathlib import Path
+
+    path = Path(__file__).resolve().parents[2] / "docs" / "data" / "large_amplitude_sweep.json"
+    if not path.is_file():
+        pytest.skip("not a source checkout")
+    variants = json.loads(path.read_text("utf-8"))["variants"]
+    full = sweep_numbers(variants["exact plate + nonlinear lattice"], 0.01)
+    assert conclusion(full)[0] == "no_hysteresis"
+    assert full["up_down_largest_difference"] < 0.011  # 1.03 % at 31 m/s in the file
+    assert full["up_down_undecided_m_s"] == [28.0, 28.5]  # the slow runs near the onset
+    paper = sweep_numbers(
+        variants["exact plate + linear lattice, paper's coupling (Eqs. 5, 23)"], 0.01)
+    assert conclusion(paper)[0] == "hysteresis"
+    assert (paper["largest_rise_up_m_s"], paper["lowest_down_m_s"]) == (28.5, 26.0)

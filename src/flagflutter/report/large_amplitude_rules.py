@@ -214,10 +214,14 @@ def conclusion(nums: Mapping[str, Any]) -> tuple[str, str]:
     hyst = list(nums.get("up_down_hysteresis_m_s") or []) + list(
         nums.get("up_down_differ_down_larger_m_s") or [])
     if hyst:
-        rise = nums.get("largest_rise_up_ratio")
-        at = f"A jump at U = {onset:g} m/s{rel(onset)}" if onset is not None else "A jump"
-        if rise is not None and nums.get("largest_rise_up_m_s") == onset:
-            at += f" (r.m.s. x {rise:.3g} from {nums.get('largest_rise_up_from_m_s'):g} m/s)"
+        rise, u_rise = nums.get("largest_rise_up_ratio"), nums.get("largest_rise_up_m_s")
+        if u_rise is not None and rise is not None:
+            at = (f"A jump at U = {u_rise:g} m/s{rel(u_rise)} (r.m.s. x {rise:.3g} from "
+                  f"{nums.get('largest_rise_up_from_m_s'):g} m/s"
+                  + ("" if u_rise == onset or onset is None
+                     else f"; first oscillation up at {onset:g} m/s") + ")")
+        else:
+            at = "A jump"
         down = "" if low is None else f" and hysteresis down to {low:g} m/s{rel(low)}" + (
             " (the lowest speed run: the band may reach lower)" if low == lowest else "")
         return "hysteresis", (
