@@ -216,8 +216,8 @@ def conclusion(nums: Mapping[str, Any]) -> tuple[str, str]:
     if hyst:
         rise, u_rise = nums.get("largest_rise_up_ratio"), nums.get("largest_rise_up_m_s")
         if u_rise is not None and rise is not None:
-            at = (f"A jump at U = {u_rise:g} m/s{rel(u_rise)} (r.m.s. x {rise:.3g} from "
-                  f"{nums.get('largest_rise_up_from_m_s'):g} m/s"
+            at = (f"A jump at U = {u_rise:g} m/s ({rel(u_rise)[2:-1] + '; ' if u_f else ''}"
+                  f"r.m.s. x {rise:.3g} from {nums.get('largest_rise_up_from_m_s'):g} m/s"
                   + ("" if u_rise == onset or onset is None
                      else f"; first oscillation up at {onset:g} m/s") + ")")
         else:
