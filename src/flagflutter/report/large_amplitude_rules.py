@@ -222,8 +222,10 @@ def conclusion(nums: Mapping[str, Any]) -> tuple[str, str]:
                      else f"; first oscillation up at {onset:g} m/s") + ")")
         else:
             at = "A jump"
-        down = "" if low is None else f" and hysteresis down to {low:g} m/s{rel(low)}" + (
-            " (the lowest speed run: the band may reach lower)" if low == lowest else "")
+        notes = ([rel(low)[2:-1]] if u_f and low is not None else []) + (
+            ["the lowest speed run: the band may reach lower"] if low == lowest else [])
+        down = "" if low is None else f" and hysteresis down to {low:g} m/s" + (
+            f" ({'; '.join(notes)})" if notes else "")
         return "hysteresis", (
             f"{at}{down}: at {_speeds(sorted(hyst))} the down-sweep keeps an oscillation where "
             "the up-sweep decayed or had a smaller one." + tail)
