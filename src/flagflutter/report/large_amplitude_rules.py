@@ -242,6 +242,6 @@ def conclusion(nums: Mapping[str, Any]) -> tuple[str, str]:
                      else f"; the up-sweep starts oscillating at {onset:g} m/s{rel(onset)}")
         return "no_hysteresis", (
             f"No jump and no hysteresis: up and down agree within {diff:.2g} % (at most "
-            f"{tol:g} % allowed) at every speed where both settled ({n} speeds: "
+            f"{tol:g} % allowed) at every speed where both settled ({n} speed{'s' * (n > 1)}: "
             f"{_speeds(nums.get('up_down_compared_m_s') or [])}){onset_txt}." + tail)
     return "undecided", ("Undecided: at no speed did both sweeps settle on a cycle." + tail)

@@ -176,7 +176,10 @@ def reproduce(
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     cache = StageCache(out / "cache")
-    specs = list(stages) if stages is not None else plan(quick, large_amplitude)
+    if stages is not None:
+        specs = list(stages)
+    else:
+        specs = plan(quick) if large_amplitude is None else plan(quick, large_amplitude)
     jobs = jobs if jobs is not None else min(2, os.cpu_count() or 1)
     jobs = max(1, int(jobs))
     case_toml = case_to_toml(case)
