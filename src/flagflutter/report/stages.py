@@ -108,9 +108,11 @@ LARGE_AMPLITUDE_SPEEDS_DENSE = [0.93, 0.97, 1.01, 1.03, 1.06, 1.1, 1.16, 1.22, 1
 
 LARGE_AMPLITUDE_QUICK: dict[str, Any] = dict(
     LARGE_AMPLITUDE_FULL, chordwise=10, spanwise=2, wake_rows=10, duration=2.0,
-    speed_ratios=[0.94, 1.02, 1.08, 1.3], coarse=True)
-"""The quick run's: a coarse lattice (labelled so on the page), 4 speeds of 2 s (runs shorter
-than 1.5 s cannot settle: the steady-state test needs 3 windows of 0.5 s)."""
+    speed_ratios=[0.94, 1.04, 1.3], coarse=True)
+"""The quick run's: a coarse lattice (labelled so on the page), 3 speeds of 2 s (runs shorter
+than 1.5 s cannot settle: the steady-state test needs 3 windows of 0.5 s). 4 speeds (7 runs a
+variant, 11191 steps) took 147-176 CPU-s at load 3-5, over the quick run's budget of 1 minute
+more on 2 cores; 3 speeds are 5 runs a variant."""
 
 
 def large_amplitude_specs(quick: bool = False,
