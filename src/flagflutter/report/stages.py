@@ -112,7 +112,8 @@ LARGE_AMPLITUDE_QUICK: dict[str, Any] = dict(
 """The quick run's: a coarse lattice (labelled so on the page), 3 speeds of 2 s (runs shorter
 than 1.5 s cannot settle: the steady-state test needs 3 windows of 0.5 s). 4 speeds (7 runs a
 variant, 11191 steps) took 147-176 CPU-s at load 3-5, over the quick run's budget of 1 minute
-more on 2 cores; 3 speeds are 5 runs a variant."""
+more on 2 cores; these 3 speeds (5 runs, 7975 steps a variant) took 133 CPU-s at load 4.5
+(about 50 CPU-s from the per-step cost measured unloaded, 3.4 and 2.8 ms)."""
 
 
 def large_amplitude_specs(quick: bool = False,
