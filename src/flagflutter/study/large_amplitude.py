@@ -6,7 +6,7 @@ history); a point with ``speeds`` is
 :func:`flagflutter.large_amplitude.sweep.large_amplitude_sweep`, continued from speed to speed
 as in the experiment, so that a jump and a hysteresis band show. A whole sweep is one point:
 the grid maps it over case fields (a hysteresis map over, e.g., plate thickness), and the
-point's numbers are those of :func:`flagflutter.large_amplitude.sweep_numbers.sweep_numbers`
+point's numbers are those of :func:`flagflutter.large_amplitude.sweep_rules.sweep_numbers`
 (the report's definitions) plus the per-speed values of each leg on the sorted speed list.
 """
 
@@ -16,7 +16,7 @@ import importlib
 from typing import Any
 
 from flagflutter.case import Case
-from flagflutter.large_amplitude.sweep_numbers import sweep_numbers
+from flagflutter.large_amplitude.sweep_rules import sweep_numbers
 
 __all__ = ["LA_KEYWORDS", "run_point", "sweep_point"]
 
@@ -85,7 +85,7 @@ def sweep_point(results: list[Any], direction: str, seed: float) -> dict[str, An
         once, up), ``LEG_rms_tip_w_over_l``,
         ``LEG_peak_tip_w_over_l``, ``LEG_frequency_hz`` (Hz), ``LEG_final_rms_tip_w_over_l``
         (None where not run); the numbers of
-        :func:`~flagflutter.large_amplitude.sweep_numbers.sweep_numbers` (``onset_up_m_s``,
+        :func:`~flagflutter.large_amplitude.sweep_rules.sweep_numbers` (``onset_up_m_s``,
         ``lowest_down_m_s``, ``up_down_largest_difference``, ``largest_rms``, ...);
         ``hysteresis_width_m_s`` = onset_up - lowest_down (m/s; None without both; a lower
         bound when the down-sweep still oscillates at the lowest speed); the model's settings;
@@ -109,7 +109,9 @@ def sweep_point(results: list[Any], direction: str, seed: float) -> dict[str, An
         for key in _PER_SPEED:
             out[f"{leg}_{key}"] = [getattr(runs[u], key) if u in runs else None
                                    for u in speeds]
-    numbers = sweep_numbers(rows, seed or 0.01)
+    # the report's definitions; the scalars only (the lists of speeds per verdict stay there)
+    numbers = {k: v for k, v in sweep_numbers(rows, seed or 0.01).items()
+               if v is None or isinstance(v, int | float | str)}
     onset, low = numbers["onset_up_m_s"], numbers["lowest_down_m_s"]
     numbers["hysteresis_width_m_s"] = None if onset is None or low is None else onset - low
     out.update(numbers)
