@@ -453,7 +453,8 @@ def sweep(study: str | os.PathLike | Mapping[str, Any] | Any, out: str | os.Path
 
 def reproduce(case: CaseLike = None, *, out: str | os.PathLike = "flagflutter-report",
               quick: bool = False, jobs: int | None = None,
-              progress: Callable[[str, str, dict], None] | None = None) -> ReproduceResult:
+              progress: Callable[[str, str, dict], None] | None = None,
+              large_amplitude: dict | None = None) -> ReproduceResult:
     """Every analysis of the paper, as a report folder (``flagflutter reproduce``).
 
     Parameters
@@ -469,6 +470,12 @@ def reproduce(case: CaseLike = None, *, out: str | os.PathLike = "flagflutter-re
         Worker processes, >= 1 (default: up to 2).
     progress
         ``progress(event, stage, info)`` (:data:`flagflutter.report.reproduce.Progress`).
+    large_amplitude
+        Settings of the large-amplitude sweeps that replace those of
+        :data:`flagflutter.report.stages.LARGE_AMPLITUDE_FULL` (or ``..._QUICK``):
+        ``variants``, ``chordwise``, ``spanwise``, ``wake_rows``, ``duration``,
+        ``speed_ratios``, ``initial_amplitude``, ``march_options`` (e.g.
+        ``{"time_step_ratio": 2}``), ``coarse``.
 
     Returns
     -------
@@ -489,4 +496,5 @@ def reproduce(case: CaseLike = None, *, out: str | os.PathLike = "flagflutter-re
     c = as_case(case)
     from flagflutter.report.reproduce import reproduce as run_report
 
-    return run_report(c, out=out, quick=quick, progress=progress, jobs=jobs)
+    return run_report(c, out=out, quick=quick, progress=progress, jobs=jobs,
+                      large_amplitude=large_amplitude)
