@@ -152,8 +152,9 @@ class RingState:
     interface : tuple of ndarray, optional
         The surface's terms of the loads at this time level -- tangential relative velocity
         at the ring stations (N, half) m/s, wake-induced spanwise velocity at the collocation
-        points (N, half) m/s, unit normals at the stations and at the collocation points
-        (N, 2) -- for the next step's time-centred loads (``RingSheet3D.centred``).
+        points (N, half) m/s, the normals at the stations and at the collocation points as
+        the surface gives them (N, 2) -- for the next step's time-centred loads
+        (``RingSheet3D.centred``).
     """
 
     gamma: Array
@@ -503,7 +504,7 @@ class RingSheet3D:
             aic = np.vstack([aic_head, aic_tail])
             k = self.rows_per_step
             if k > 1:  # the implicit part of the rows shed in the step (module docstring)
-                shed = np.ascontiguousarray(wake_corners[:k, 0, ::2])
+                shed = np.ascontiguousarray(wake_corners[:k, 0, ::2])  # their k stations
                 rows = self._grid.normal_influence(shed, colloc, lattice_normal,
                                                    self._fold64, half)  # (P, k-1, half)
                 aic[:, (n - 1) * half:] += np.einsum("pju,j->pu", rows, self._shed_weights)
@@ -521,7 +522,6 @@ class RingSheet3D:
             wake_gamma = wake_gamma.copy()
             wake_gamma[: k - 1] += implicit
             if not self.planar:  # and it induces velocities at the load points
-                shed = np.ascontiguousarray(wake_corners[:k, 0, ::2])
                 v_wake_c = v_wake_c + self._grid.induced(shed, colloc, implicit)
                 v_wake_v = v_wake_v + self._grid.induced(
                     shed, np.ascontiguousarray(stations[:-1]), implicit)
