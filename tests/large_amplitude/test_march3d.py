@@ -96,7 +96,7 @@ def test_bad_input_names_the_field(small_case) -> None:
 def test_longer_time_step_is_close_to_the_paper_lattice(small_case) -> None:
     # issue 14: dt = 2 dx / U (two wake rows shed a step) against the paper's dt = dx / U,
     # exact plate + nonlinear lattice from w_tip = 0.2 L at 28 m/s on this coarse lattice
-    # (dt = 2.2 ms at k = 2, 13 steps a period of the third mode): the same motion within
+    # (dt = 2.2 ms at k = 2): the same motion within
     # the coarser step's time error (measured 3.5 % of the peak |w| over 0.05 s, a transient
     # with the higher modes in it, their phase error second order in dt; bound 5 %). Half the
     # steps; 2.0 is accepted as the integer 2.
