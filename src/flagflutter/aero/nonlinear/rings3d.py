@@ -234,8 +234,10 @@ class RingSheet3D:
         Share a deformed lattice's step between this thread and one helper thread (the wake's
         velocities and the first rows of the body matrix there, the other rows here; the
         same arithmetic, so the same numbers to the last bit). When the helper has not
-        started by the time this thread is done, this thread does its share too: never
-        slower than serial by more than a hand-off, on a loaded machine (issue 14).
+        started by the time this thread is done, this thread does its share too (issue 14).
+        Off by default: measured on the paper's lattice on a quiet machine it was 10-20 %
+        slower than serial (CPU time equal to the wall time: the helper seldom started in
+        time), docs/large_amplitude_speed.md.
     """
 
     chordwise: int
@@ -249,7 +251,7 @@ class RingSheet3D:
     wake: Wake3DOptions = field(default_factory=Wake3DOptions)
     planar: bool = False
     rows_per_step: int = 1
-    concurrent: bool = True
+    concurrent: bool = False
     centred: bool = True
 
     def __post_init__(self) -> None:
