@@ -150,8 +150,9 @@ first (binomial: exact for polynomials of degree len - 1)."""
 
 def _extrapolate(history: list[Array]) -> Array:
     """The predictor of v_m: the highest-order extrapolation the history allows (quintic from
-    six steps; issue 14: at k = 4 the median predictor error falls 5e-4 -> 6.5e-5 of |v| from
-    cubic to quintic, and the mean corrections per step 2.34 -> 2.10)."""
+    six steps; issue 14: at k = 4 [measured with the wake rows 4 dx long, since replaced] the
+    median predictor error fell 5e-4 -> 6.5e-5 of |v| from cubic to quintic, the corrections
+    per step 2.34 -> 2.10)."""
     coef = _PREDICTOR[min(len(history), len(_PREDICTOR)) - 1]
     out = coef[0] * history[-1]
     for j, c in enumerate(coef[1:], start=2):
