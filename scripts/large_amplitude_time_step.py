@@ -42,6 +42,10 @@ RUNS_TOLERANCE = [(6, 1e-6), (6, 1e-5), (6, 1e-4), (6, 3e-4), (4, 1e-4), (1, 1e-
 same start as the main file's runs (whose k = 1, tol = 1e-8 run is the reference)."""
 RUNS_LUMPING = [(6, 1e-4, 0), (6, 1e-4, 4), (6, 1e-4, 8), (6, 1e-4, 16), (6, 1e-4, 2)]
 """``--lumping``: the far wake lumped (``Wake3DOptions.lumped_beyond``; 0: none), same start."""
+RUNS_FROZEN = [(6, 1e-4, 8, 1), (6, 1e-6, 8, 1), (1, 1e-8, 0, 1), (6, 1e-4, 8, 0)]
+"""``--frozen``: the coupling's corrections with the step's first lattice operators
+(``frozen_geometry``, lever 19; the 4th field 1), same start; the last run without, at the
+fast setting, for the same-run cost ratio."""
 
 
 def cycles(t: np.ndarray, w: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -102,8 +106,12 @@ def main() -> None:
     ap.add_argument("--lumping", action="store_true",
                     help="the far-wake lumping runs (RUNS_LUMPING) from the main file's "
                          "start: ..._lumping.json")
+    ap.add_argument("--frozen", action="store_true",
+                    help="the frozen-geometry corrections (RUNS_FROZEN) from the main file's "
+                         "start: ..._frozen.json")
     ap.add_argument("--runs", default=None,
-                    help="the runs instead of the mode's list: 'k,tol[,lumped_beyond];...'")
+                    help="the runs instead of the mode's list: "
+                         "'k,tol[,lumped_beyond[,frozen]];...'")
     args = ap.parse_args()
     n, m = (int(v) for v in args.lattice.split("x"))
     case = case_with(paper_case(), **{"lattice.chordwise": n, "lattice.spanwise": m,
@@ -112,11 +120,13 @@ def main() -> None:
         "_end_loads" if args.end_loads else "")
     path = ROOT / "docs" / "data" / f"large_amplitude_time_step{suffix}.json"
     runs = RUNS
-    if args.tolerance or args.lumping:  # the same start as the main file's runs
+    mode = ("tolerance" if args.tolerance else "lumping" if args.lumping
+            else "frozen" if args.frozen else None)
+    if mode:  # the same start as the main file's runs
         start = json.loads(path.read_text())
-        path = path.with_name(path.stem + ("_tolerance.json" if args.tolerance
-                                           else "_lumping.json"))
-        runs = RUNS_TOLERANCE if args.tolerance else RUNS_LUMPING
+        path = path.with_name(f"{path.stem}_{mode}.json")
+        runs = {"tolerance": RUNS_TOLERANCE, "lumping": RUNS_LUMPING,
+                "frozen": RUNS_FROZEN}[mode]
         if not path.exists():
             path.write_text(json.dumps({**{k: v for k, v in start.items() if k != "runs"},
                                         "reference": start["runs"]["k=1 tol=1e-08"],
@@ -136,22 +146,27 @@ def main() -> None:
     a0, adot0 = (np.array(doc["start"][k]) for k in ("a", "adot"))
     for k, tol, *rest in runs:
         lump = rest[0] if rest else None
-        key = f"k={k:g} tol={tol:g}" + ("" if lump is None else f" lumped_beyond={lump}")
+        frozen = bool(rest[1]) if len(rest) > 1 else False
+        key = (f"k={k:g} tol={tol:g}" + ("" if lump is None else f" lumped_beyond={lump}")
+               + (" frozen" if frozen else ""))
         if key in doc["runs"]:
             continue
         clock = time.perf_counter()
         r = march_large_amplitude_3d(case, args.speed, args.duration, a0=a0, adot0=adot0,
                                      time_step_ratio=k, tol=tol,
                                      centred_loads=not args.end_loads,
-                                     wake=Wake3DOptions(lumped_beyond=lump or 0))
+                                     wake=Wake3DOptions(lumped_beyond=lump or 0),
+                                     frozen_geometry=frozen)
         wall = time.perf_counter() - clock
-        row = {"time_step_ratio": k, "tol": tol, "lumped_beyond": lump or 0, "dt_s": r.dt_s,
+        row = {"time_step_ratio": k, "tol": tol, "lumped_beyond": lump or 0,
+               "frozen_geometry": frozen, "dt_s": r.dt_s,
                "stopped": r.stopped,
                **measure(r.t, r.tip_w_over_l),
                "cost_per_step_s": r.info["cost_per_step_s"], "steps": r.info["steps"],
                "wall_s_per_simulated_s": wall / args.duration,
                "corrections_per_step": r.info["mean_iterations"],
                "lattice_evaluations_per_step": r.info["lattice_evaluations"] / r.info["steps"],
+               "frozen_evaluations_per_step": r.info["frozen_evaluations"] / r.info["steps"],
                "load_1min": os.getloadavg()[0]}
         doc["runs"][key] = row
         path.write_text(json.dumps(doc, indent=1) + "\n")

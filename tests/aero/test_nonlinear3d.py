@@ -491,3 +491,42 @@ def test_lumped_far_wake_keeps_the_moments_and_converges() -> None:
         got = ring_induced_uniform(st, y_edges, body, 2, g, semi_infinite=True)
         errors.append(np.max(np.abs(got - full)) / np.max(np.abs(full)))
     assert errors[0] < 2e-3 and errors[2] < errors[1] < errors[0]
+
+
+def _frozen_loads(shift: float) -> tuple[float, float]:
+    """Loads of one step of a deformed lattice (k = 2 rows a step, a wake made by 6 steps of a
+    flapping plate) with the operators of the surface ``shift`` s earlier, and their largest
+    difference from the exact step's, relative to the largest load."""
+    n, m = 12, 3
+    sheet = RingSheet3D(n, 0.2, m, 14, 1.0, 0.4 / n, 20.0, 1.2, rows_per_step=2)
+    body, *_ = _moving_plate(sheet, 0.4, 0.04, 60.0)
+    state = sheet.start(body(0.0))
+    for i in range(1, 7):
+        state, _ = sheet.step(state, body(i * sheet.dt))
+    t1 = 7 * sheet.dt
+    _, exact = sheet.step(state, body(t1))
+    _, frozen = sheet.step(state, body(t1), sheet.operators(state, body(t1 - shift)))
+    ref = np.concatenate([exact.force_vortex.ravel(), exact.force_colloc.ravel()])
+    got = np.concatenate([frozen.force_vortex.ravel(), frozen.force_colloc.ravel()])
+    return float(np.max(np.abs(got - ref)) / np.max(np.abs(ref))), sheet.dt
+
+
+def test_frozen_operators_are_exact_at_their_surface_and_first_order_away() -> None:
+    # issue 14, lever 19: a step with the influence operators (LU, wake velocities) of its own
+    # surface is the exact step (an LU solve against LAPACK's gesv: round-off, bound 1e-12);
+    # with those of a surface moved by the motion over a time d the loads' error is first order
+    # in d (halving d halves it: ratio 2 within 10 %, the second-order part), and small for the
+    # coupling's corrections (d ~ 1e-4 dt moves the loads by less than 1e-4 of their size)
+    same, dt = _frozen_loads(0.0)
+    assert same < 1e-12
+    coarse, _ = _frozen_loads(0.02 * dt)
+    fine, _ = _frozen_loads(0.01 * dt)
+    assert 1.8 < coarse / fine < 2.2
+    tiny, _ = _frozen_loads(1e-4 * dt)
+    assert 0.0 < tiny < 1e-4
+
+
+def test_operators_of_a_planar_lattice_are_refused() -> None:
+    sheet = RingSheet3D(4, 0.2, 2, 6, 1.0, 0.1, 20.0, 1.2, planar=True)
+    with pytest.raises(InputError, match="operators: a planar lattice"):
+        sheet.operators(sheet.start(sheet.reference), sheet.reference)

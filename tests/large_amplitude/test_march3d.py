@@ -140,6 +140,28 @@ def test_lumped_far_wake_is_a_small_change_and_off_when_every_row_is_kept(small_
     assert 0.0 < errors[1] < errors[0] < 5e-3
 
 
+def test_frozen_geometry_corrections_cost_one_lattice_step_and_move_little(small_case) -> None:
+    # issue 14, lever 19: the coupling's corrections reuse the step's first lattice operators.
+    # From w_tip = 0.2 L at 28 m/s, k = 2, over 0.1 s (45 steps): one full lattice step a step
+    # (no Jacobian refresh in 45 steps; the corrections are the frozen ones), and the
+    # trailing-edge history within 1e-3 of its peak of the exact corrections' (measured
+    # 2.7e-5 at tol = 1e-6 and 1e-8 alike: the geometry's lag behind a correction, not the
+    # tolerance). The planar lattice has nothing to freeze: bitwise the same march.
+    kw = dict(initial_amplitude=0.2, time_step_ratio=2, tol=1e-6)
+    exact = march_large_amplitude_3d(small_case, 28.0, 0.1, **kw)
+    frozen = march_large_amplitude_3d(small_case, 28.0, 0.1, frozen_geometry=True, **kw)
+    assert frozen.info["lattice_evaluations"] == frozen.info["steps"] == 45
+    assert frozen.info["frozen_evaluations"] > frozen.info["steps"]  # the corrections
+    assert exact.info["lattice_evaluations"] > 2 * exact.info["steps"]
+    peak = np.max(np.abs(exact.tip_w_over_l))
+    assert 0.0 < np.max(np.abs(frozen.tip_w_over_l - exact.tip_w_over_l)) / peak < 1e-3
+    kw = dict(initial_amplitude=0.2, aerodynamics="linear")
+    planar = march_large_amplitude_3d(small_case, 28.0, 0.03, **kw)
+    same = march_large_amplitude_3d(small_case, 28.0, 0.03, frozen_geometry=True, **kw)
+    assert np.array_equal(planar.tip_w_over_l, same.tip_w_over_l)
+    assert same.info["frozen_evaluations"] == 0
+
+
 @pytest.mark.parametrize("interface", ["paper", "paper-loads", "paper-downwash"])
 def test_paper_interface_differs_only_at_third_order(small_case, linear_reference,
                                                      interface) -> None:

@@ -78,6 +78,7 @@ def march_large_amplitude_3d(
     tol: float = 1e-8,
     max_coupling: int = 30,
     jacobian_every: int = 100,
+    frozen_geometry: bool = False,
     max_tip: float = 1.5,
     record_every: int = 1,
     progress: Callable[[float], None] | None = None,
@@ -151,6 +152,12 @@ def march_large_amplitude_3d(
         Broyden-updated; refreshed at the next step when one needs more than three
         corrections. (Issue 14: on the paper's lattice at k = 6, tol = 1e-4, 10 / 50 / 100
         gave 2.04 / 1.79 / 1.77 lattice steps a step, the corrections unchanged.)
+    frozen_geometry : bool
+        The coupling's corrections within a step reuse the deformed lattice's influence
+        matrix (its LU) and the wake's velocities at the body from the step's first
+        evaluation; the geometry, boundary condition and loads stay those of each iterate.
+        An approximation, with its convergence study in docs/large_amplitude_speed.md
+        (lever 19); no effect with ``aerodynamics = 'linear'``.
     max_tip : float
         Stop when |w_tip / L| exceeds this.
     record_every : int
@@ -202,7 +209,7 @@ def march_large_amplitude_3d(
     stepper = Stepper3D(case, speed, aerodynamics=aerodynamics, structure=structure,
                         interface=interface, rest=rest, wake=wake, time_step_ratio=ratio,
                         centred_loads=centred_loads, tol=tol, max_coupling=max_coupling,
-                        jacobian_every=jacobian_every)
+                        jacobian_every=jacobian_every, frozen_geometry=bool(frozen_geometry))
     dt = stepper.dt
     a, v = initial_state(n, lambda x: float(stepper.tip(x)[1]), a0, adot0, initial_amplitude,
                           rest)
@@ -242,4 +249,5 @@ def march_large_amplitude_3d(
                                       "steps": done, "wall_s": wall,
                                       "mean_iterations": coupling.iterations / max(done, 1),
                                       "lattice_evaluations": coupling.evaluations,
+                                      "frozen_evaluations": coupling.frozen_evaluations,
                                       "retried_steps": coupling.retries})

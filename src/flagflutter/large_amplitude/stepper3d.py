@@ -96,9 +96,10 @@ class Coupling:
         The carried step Jacobian and its structural part.
     refresh : int
         Steps until the next finite-difference Jacobian.
-    evaluations, retries, worst, iterations : int
-        Lattice steps run (the Jacobians' included), steps solved at the second attempt, the
-        most corrections of one step, and all corrections.
+    evaluations, frozen_evaluations, retries, worst, iterations : int
+        Lattice steps run with their own influence operators (the Jacobians' included), those
+        run with the step's first operators (``frozen_geometry``), steps solved at the second
+        attempt, the most corrections of one step, and all corrections.
     """
 
     def __init__(self, v: Array) -> None:
@@ -108,6 +109,7 @@ class Coupling:
         self.j_struct: Array | None = None
         self.refresh = 0
         self.evaluations = 0
+        self.frozen_evaluations = 0
         self.retries = 0
         self.worst = 0
         self.iterations = 0
@@ -133,18 +135,26 @@ class Stepper3D:
     max_coupling, jacobian_every : int
     time_step : float, optional
         dt, s, instead of k dx / U (``RingSheet3D.time_step``: the wake's rows U dt / k long).
+    frozen_geometry : bool
+        The coupling's corrections within a step (and the finite-difference Jacobian's
+        columns) reuse the deformed lattice's influence operators of the step's first
+        evaluation (``RingSheet3D.operators``) instead of rebuilding them at each iterate:
+        an approximation (lever 19 of docs/large_amplitude_speed.md, with its convergence
+        study). No effect on the planar lattice, whose operators are constant.
     """
 
     def __init__(self, case: Case, speed: float, *, aerodynamics: str = "nonlinear",
                  structure: str = "exact", interface: str = "exact", rest: Array | None = None,
                  wake: Wake3DOptions | None = None, time_step_ratio: int = 1,
                  centred_loads: bool = True, tol: float = 1e-8, max_coupling: int = 30,
-                 jacobian_every: int = 100, time_step: float | None = None) -> None:
+                 jacobian_every: int = 100, time_step: float | None = None,
+                 frozen_geometry: bool = False) -> None:
         self._args = (case, speed)
         self._kwargs = dict(aerodynamics=aerodynamics, structure=structure, interface=interface,
                             rest=rest, wake=wake, time_step_ratio=time_step_ratio,
                             centred_loads=centred_loads, tol=tol, max_coupling=max_coupling,
-                            jacobian_every=jacobian_every)
+                            jacobian_every=jacobian_every, frozen_geometry=frozen_geometry)
+        self.frozen_geometry = bool(frozen_geometry) and aerodynamics != "linear"
         self.exact = structure == "exact"
         self.model = model = elastica(case.model.modes)
         self.plate = Plate3D(case, model, linear=not self.exact, interface=interface)
@@ -209,14 +219,27 @@ class Stepper3D:
         return p1 - p_s + h * (self.kmat @ (am - self.rest) + self.cmat @ vm), p1
 
     def _residual(self, vm: Array, a_s: Array, p_s: Array, lat: RingState,
-                  coupling: Coupling) -> tuple:
-        """R(v_m), with one lattice step to (a', v'); also that step's state, p', v', Q."""
+                  coupling: Coupling, frozen: list | None = None) -> tuple:
+        """R(v_m), with one lattice step to (a', v'); also that step's state, p', v', Q.
+
+        ``frozen``: a list holding the step's lattice operators once the step's first
+        evaluation has made them (``frozen_geometry``); None for the exact lattice step.
+        """
         h = self.h
         r_s, p1 = self._structural(vm, a_s, p_s)
-        coupling.evaluations += 1
         a1 = a_s + h * vm
         v1 = np.linalg.solve(self.mass(a1), p1) if self.exact else p1
-        new, loads = self.sheet.step(lat, self.plate.body(a1, v1, self.tau))
+        body = self.plate.body(a1, v1, self.tau)
+        if frozen is None:
+            coupling.evaluations += 1
+            new, loads = self.sheet.step(lat, body)
+        else:
+            if not frozen:
+                coupling.evaluations += 1
+                frozen.append(self.sheet.operators(lat, body))
+            else:
+                coupling.frozen_evaluations += 1
+            new, loads = self.sheet.step(lat, body, frozen[0])
         q = self.plate.generalised_force(a_s + 0.5 * h * vm, loads.force_vortex,
                                          loads.force_colloc, self.stiffness)
         return r_s - h * q, new, p1, v1, q
@@ -282,13 +305,15 @@ class Stepper3D:
                 c.jac = c.jac + (j_new - c.j_struct)
                 c.j_struct = j_new
             vm = self._predict(a, p, c) if attempt == 0 else c.history[-1].copy()
-            res, new, p1, v1, q = self._residual(vm, a, p, lat, c)
+            frozen: list | None = [] if self.frozen_geometry else None
+            res, new, p1, v1, q = self._residual(vm, a, p, lat, c, frozen)
             if c.jac is None:  # first step: J_struct by finite differences + planar dQ/dv_m
                 c.j_struct = self._struct_jacobian(vm, a, p)
                 c.jac = c.j_struct - h * self.dq
                 c.refresh = self.jacobian_every
             elif c.refresh <= 0 or attempt == 1:  # the whole step Jacobian by finite differences
-                c.jac = _fd_jacobian(lambda x: self._residual(x, a, p, lat, c)[0], vm, res)
+                c.jac = _fd_jacobian(
+                    lambda x, fz=frozen: self._residual(x, a, p, lat, c, fz)[0], vm, res)
                 c.j_struct = self._struct_jacobian(vm, a, p)
                 c.refresh = self.jacobian_every
             c.refresh -= 1
@@ -307,7 +332,7 @@ class Stepper3D:
                 if not np.all(np.isfinite(vm)):
                     stopped = "coupling produced a non-finite state"
                     break
-                res_new, new, p1, v1, q = self._residual(vm, a, p, lat, c)
+                res_new, new, p1, v1, q = self._residual(vm, a, p, lat, c, frozen)
                 dres = res_new - res
                 c.jac = c.jac + np.outer(dres - c.jac @ step, step) / float(step @ step)
                 res = res_new

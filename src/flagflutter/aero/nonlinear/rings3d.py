@@ -77,6 +77,7 @@ import os
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from functools import cached_property
+from typing import NamedTuple
 
 import numpy as np
 import scipy.linalg as sla
@@ -85,7 +86,7 @@ from numpy.typing import NDArray
 from flagflutter.aero.nonlinear.ring_kernel import UniformGrid, ring_velocities
 from flagflutter.errors import InputError
 
-__all__ = ["BodyPoints", "Loads3D", "RingSheet3D", "RingState", "Wake3DOptions"]
+__all__ = ["BodyPoints", "LatticeOperators", "Loads3D", "RingSheet3D", "RingState", "Wake3DOptions"]
 
 Array = NDArray[np.float64]
 
@@ -180,6 +181,31 @@ class RingState:
         strength (a steady wake to infinity).
         """
         return self.wake_gamma[-1]
+
+
+class LatticeOperators(NamedTuple):
+    """The geometry-dependent operators of one deformed-lattice step (issue 14, lever 19).
+
+    Attributes
+    ----------
+    lu : tuple
+        ``scipy.linalg.lu_factor`` of the influence matrix, (P, N half), P = N half.
+    wake_velocity_colloc, wake_velocity_vortex : ndarray, shape (P, 3)
+        The explicit wake's velocities at the collocation points and at the ring stations,
+        m/s.
+    wake_gamma : ndarray, shape (W, m)
+        The wake's strengths shifted for the step, before the implicit part (m^2/s).
+    body : BodyPoints
+        The surface they were made at, and its lattice geometry (``RingSheet3D._geometry``).
+    geometry : tuple
+    """
+
+    lu: tuple
+    wake_velocity_colloc: Array
+    wake_velocity_vortex: Array
+    wake_gamma: Array
+    body: BodyPoints
+    geometry: tuple
 
 
 @dataclass(frozen=True)
@@ -509,11 +535,72 @@ class RingSheet3D:
             g[: self.rows_per_step - 1] *= (1.0 - self._shed_weights)[:, None]
         return g
 
-    def step(self, state: RingState, body: BodyPoints) -> tuple[RingState, Loads3D]:
-        """Advance to the surface ``body`` at t + dt; returns the new state and the loads."""
+    def _geometry(self, state: RingState, body: BodyPoints) -> tuple:
+        """The deformed lattice at t + dt: (stations, body corners, wake corners, collocation
+        points, lattice normals (P, 3)) of the surface ``body`` and the wake convected."""
+        n, half = self.chordwise, self.half
+        nc = np.asarray(body.normal_colloc, float)
+        stations = np.ascontiguousarray(body.stations, dtype=float)
+        corners = self._corners(stations)
+        wake_corners = self._convect(state, corners[-1])
+        colloc = np.ascontiguousarray(body.colloc, dtype=float)
+        n3 = np.zeros((n, half, 3))
+        n3[:, :, 0], n3[:, :, 2] = nc[:, 0, None], nc[:, 1, None]
+        return stations, corners, wake_corners, colloc, n3.reshape(-1, 3)
+
+    def _influence(self, geometry: tuple, wake_gamma: Array) -> tuple[Array, Array, Array]:
+        """The deformed lattice's influence matrix (P, N half) and the explicit wake's
+        velocities at the collocation points and the ring stations, (P, 3) each."""
+        n, half = self.chordwise, self.half
+        stations, _, wake_corners, colloc, lattice_normal = geometry
+
+        def aic_rows(rows: slice) -> Array:
+            # the body's spanwise-uniform grid: each strip offset once (issue 14)
+            return self._grid.normal_influence(
+                stations, np.ascontiguousarray(colloc[rows]),
+                np.ascontiguousarray(lattice_normal.reshape(n, half, 3)[rows].reshape(-1, 3)),
+                self._fold64, half).reshape(-1, n * half)
+
+        def wake_part(rows: slice) -> tuple[Array, Array, Array]:
+            v_c, v_v = self._wake_velocity((colloc, stations[:-1]), wake_corners, wake_gamma)
+            return v_c, v_v, aic_rows(rows)
+
+        split = self._split
+        (v_wake_c, v_wake_v, aic_head), aic_tail = _concurrently(
+            wake_part, slice(0, split), aic_rows, slice(split, n), self.concurrent)
+        aic = np.vstack([aic_head, aic_tail])
+        k = self.rows_per_step
+        if k > 1:  # the implicit part of the rows shed in the step (module docstring)
+            shed = np.ascontiguousarray(wake_corners[:k, 0, ::2])  # their k stations
+            rows = self._grid.normal_influence(shed, colloc, lattice_normal,
+                                               self._fold64, half)  # (P, k-1, half)
+            aic[:, (n - 1) * half:] += np.einsum("pju,j->pu", rows, self._shed_weights)
+        return aic, v_wake_c, v_wake_v
+
+    def operators(self, state: RingState, body: BodyPoints) -> LatticeOperators:
+        """The step's geometry-dependent operators at the surface ``body``, for
+        :meth:`step` to reuse at nearby surfaces (the coupling's corrections; issue 14)."""
+        if self.planar:
+            raise InputError("operators: a planar lattice's operators are constant")
+        geometry, wake_gamma = self._geometry(state, body), self._shift_wake(state)
+        aic, v_c, v_v = self._influence(geometry, wake_gamma)
+        return LatticeOperators(sla.lu_factor(aic, check_finite=False), v_c, v_v, wake_gamma,
+                                body, geometry)
+
+    def step(self, state: RingState, body: BodyPoints,
+             operators: LatticeOperators | None = None) -> tuple[RingState, Loads3D]:
+        """Advance to the surface ``body`` at t + dt; returns the new state and the loads.
+
+        ``operators`` (from :meth:`operators`, at a surface near ``body``) replaces the
+        deformed lattice's influence matrix and the wake's velocities at the body by those
+        of that surface: an approximation, of the order of the two surfaces' distance over
+        the element length (docs/large_amplitude_speed.md, lever 19). The body's and the
+        wake's geometry, the boundary condition and the loads are those of ``body``.
+        """
         n, half, rho = self.chordwise, self.half, self.density
         u_inf = np.array([self.speed, 0.0, 0.0])
-        wake_gamma = self._shift_wake(state)
+        wake_gamma = (self._shift_wake(state) if operators is None or self.planar
+                      else operators.wake_gamma)
         nc = np.asarray(body.normal_colloc, float)
         nv = np.asarray(body.normal_vortex, float)
         vsc = np.asarray(body.velocity_colloc, float)
@@ -525,41 +612,24 @@ class RingSheet3D:
             v_wake_c = np.einsum("pkjd,kj->pd", wake_op, wake_gamma)  # (P, 3)
             lattice_normal = np.tile([0.0, 0.0, 1.0], (n * half, 1))
         else:
-            stations = np.ascontiguousarray(body.stations, dtype=float)
-            corners = self._corners(stations)
-            wake_corners = self._convect(state, corners[-1])
-            colloc = np.ascontiguousarray(body.colloc, dtype=float)
-            n3 = np.zeros((n, half, 3))
-            n3[:, :, 0], n3[:, :, 2] = nc[:, 0, None], nc[:, 1, None]
-            lattice_normal = n3.reshape(-1, 3)
-
-            def aic_rows(rows: slice) -> Array:
-                # the body's spanwise-uniform grid: each strip offset once (issue 14)
-                return self._grid.normal_influence(
-                    stations, np.ascontiguousarray(colloc[rows]), n3[rows].reshape(-1, 3),
-                    self._fold64, half).reshape(-1, n * half)
-
-            def wake_part(rows: slice) -> tuple[Array, Array, Array]:
-                v_c, v_v = self._wake_velocity((colloc, stations[:-1]), wake_corners,
-                                               wake_gamma)
-                return v_c, v_v, aic_rows(rows)
-
-            split = self._split
-            (v_wake_c, v_wake_v, aic_head), aic_tail = _concurrently(
-                wake_part, slice(0, split), aic_rows, slice(split, n), self.concurrent)
-            aic = np.vstack([aic_head, aic_tail])
+            geometry = (operators.geometry if operators is not None and operators.body is body
+                        else self._geometry(state, body))
+            stations, corners, wake_corners, colloc, lattice_normal = geometry
+            if operators is None:
+                aic, v_wake_c, v_wake_v = self._influence(geometry, wake_gamma)
+            else:
+                lu = operators.lu
+                v_wake_c = operators.wake_velocity_colloc
+                v_wake_v = operators.wake_velocity_vortex
             k = self.rows_per_step
-            if k > 1:  # the implicit part of the rows shed in the step (module docstring)
-                shed = np.ascontiguousarray(wake_corners[:k, 0, ::2])  # their k stations
-                rows = self._grid.normal_influence(shed, colloc, lattice_normal,
-                                                   self._fold64, half)  # (P, k-1, half)
-                aic[:, (n - 1) * half:] += np.einsum("pju,j->pu", rows, self._shed_weights)
+            if k > 1:
+                shed = np.ascontiguousarray(wake_corners[:k, 0, ::2])
         # exact relative normal velocity of the surface, at the half-span collocation points
         rel = np.repeat(u_inf[[0, 2]][None, :] - vsc, half, axis=0)  # (P, 2) in (x, z)
         nce = np.repeat(nc, half, axis=0)
         rhs = -(np.einsum("pd,pd->p", v_wake_c, lattice_normal)
                 + np.einsum("pd,pd->p", rel, nce))
-        g_half = (sla.lu_solve(lu, rhs) if self.planar
+        g_half = (sla.lu_solve(lu, rhs, check_finite=False) if self.planar or operators is not None
                   else np.linalg.solve(aic, rhs)).reshape(n, half)
         gamma = g_half[:, self.fold]  # (N, m)
         k = self.rows_per_step
