@@ -24,7 +24,8 @@ from numpy.typing import NDArray
 from flagflutter.errors import InputError
 from flagflutter.structure.elastica.plate import Elastica
 
-__all__ = ["LargeAmplitudeResult", "LinearStations", "Stations", "check_run", "initial_state"]
+__all__ = ["CumulativeStations", "LargeAmplitudeResult", "LinearStations", "Stations", "check_run",
+           "initial_state"]
 
 Array = NDArray[np.float64]
 
@@ -131,6 +132,74 @@ def _kinematics(a, psi, w, s, pos, jac):
         for i in range(n):
             jac[i, 0, k] *= s[k]
             jac[i, 1, k] *= s[k]
+
+
+class CumulativeStations(Stations):
+    """:class:`Stations` by a cumulative rule: many stations along one plate at once.
+
+    r(s_k) = int_0^s_k (cos, sin)(theta) ds as a sum over the gaps between the sorted
+    stations (from s = 0), ``points`` Gauss-Legendre points in each gap, accumulated station
+    by station; dr/da_i likewise. For the m stations of a lattice (gaps ~ dx / L) this is
+    m x points evaluations of theta instead of m x 48 (issue 14: 4 points a gap on the
+    paper's lattice, equal to the 48-point rule to round-off; test).
+    """
+
+    def __init__(self, model: Elastica, s: Array, points: int = 4) -> None:
+        from flagflutter.structure.elastica.plate import _basis_values
+
+        self.s = np.asarray(s, dtype=float)
+        if self.s.ndim != 1 or np.any(self.s < 0.0):
+            raise InputError("s: must be a 1-D array of arc lengths >= 0")
+        self.order = np.ascontiguousarray(np.argsort(self.s, kind="stable"), dtype=np.int64)
+        edges = np.concatenate([[0.0], self.s[self.order]])
+        u, wu = np.polynomial.legendre.leggauss(points)
+        lo, gap = edges[:-1], np.diff(edges)
+        pts = (lo[:, None] + gap[:, None] * (0.5 * (u + 1.0))[None, :]).ravel()
+        self.gauss_w = np.ascontiguousarray(0.5 * gap[:, None] * wu[None, :])  # (m, points)
+        vals = _basis_values(model.basis, model.n_modes, pts)[0]
+        self.psi = np.ascontiguousarray(vals.reshape(model.n_modes, self.s.size, points))
+        self.psi_s = _basis_values(model.basis, model.n_modes, self.s)[0]  # (n, m)
+
+    def positions(self, a: Array) -> Array:
+        """(2, m), units of L."""
+        return self.kinematics(a)[0]
+
+    def kinematics(self, a: Array) -> tuple[Array, Array, Array]:
+        """:meth:`positions`, :meth:`angle` and :meth:`jacobian` at once (compiled)."""
+        n, m, _ = self.psi.shape
+        pos, jac = np.empty((2, m)), np.empty((n, 2, m))
+        _kinematics_cumulative(np.ascontiguousarray(a, dtype=np.float64), self.psi,
+                               self.gauss_w, self.order, pos, jac)
+        return pos, a @ self.psi_s, jac
+
+
+@numba.njit(cache=True, nogil=True)
+def _kinematics_cumulative(a, psi, w, order, pos, jac):
+    """Gap by gap in arc length (gap g ends at station order[g]): the running integrals of
+    (cos, sin) theta and of psi_i (-sin, cos) theta (the rule of :class:`CumulativeStations`)."""
+    n, m, p = psi.shape
+    cx = 0.0
+    cy = 0.0
+    jx = np.zeros(n)
+    jy = np.zeros(n)
+    for g in range(m):
+        for q in range(p):
+            th = 0.0
+            for i in range(n):
+                th += a[i] * psi[i, g, q]
+            c = math.cos(th) * w[g, q]
+            sn = math.sin(th) * w[g, q]
+            cx += c
+            cy += sn
+            for i in range(n):
+                jx[i] -= psi[i, g, q] * sn
+                jy[i] += psi[i, g, q] * c
+        k = order[g]
+        pos[0, k] = cx
+        pos[1, k] = cy
+        for i in range(n):
+            jac[i, 0, k] = jx[i]
+            jac[i, 1, k] = jy[i]
 
 
 class LinearStations:

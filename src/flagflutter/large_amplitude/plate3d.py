@@ -15,7 +15,7 @@ from numpy.typing import NDArray
 from flagflutter.aero.nonlinear.rings3d import BodyPoints
 from flagflutter.case import Case
 from flagflutter.errors import InputError
-from flagflutter.large_amplitude.common import LinearStations, Stations
+from flagflutter.large_amplitude.common import CumulativeStations, LinearStations, Stations
 from flagflutter.structure.elastica.plate import Elastica
 
 __all__ = ["INTERFACES", "Plate3D"]
@@ -60,7 +60,8 @@ class Plate3D:
         self.st_te = kind(model, np.array([1.0]))
         # all of them in one set (ring stations, collocation points, trailing edge): the
         # kinematics of a state evaluated once per call (issue 14)
-        self.st_all = kind(model, np.concatenate([self.st_v.s, self.st_c.s, [1.0]]))
+        self.st_all = (LinearStations if linear else CumulativeStations)(
+            model, np.concatenate([self.st_v.s, self.st_c.s, [1.0]]))
         nv, nc = int(self.on_v.sum()), int(self.on_c.sum())
         self._cut_v, self._cut_c = slice(0, nv), slice(nv, nv + nc)
         # the flat surface at rest (positions, normals) at the ring stations and the
