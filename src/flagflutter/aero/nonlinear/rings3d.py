@@ -83,7 +83,11 @@ import numpy as np
 import scipy.linalg as sla
 from numpy.typing import NDArray
 
-from flagflutter.aero.nonlinear.ring_kernel import UniformGrid, ring_velocities
+from flagflutter.aero.nonlinear.ring_kernel import (
+    UniformGrid,
+    ring_velocities,
+    ring_velocities_uniform,
+)
 from flagflutter.errors import InputError
 
 __all__ = ["BodyPoints", "LatticeOperators", "Loads3D", "RingSheet3D", "RingState", "Wake3DOptions"]
@@ -198,6 +202,9 @@ class LatticeOperators(NamedTuple):
     body : BodyPoints
         The surface they were made at, and its lattice geometry (``RingSheet3D._geometry``).
     geometry : tuple
+    shed_tables : tuple of ndarray (P, 3, half), or None
+        Velocity at the collocation points and the ring stations per unit half-span strength
+        of the trailing-edge ring through the rows shed in the step (k > 1).
     """
 
     lu: tuple
@@ -206,6 +213,7 @@ class LatticeOperators(NamedTuple):
     wake_gamma: Array
     body: BodyPoints
     geometry: tuple
+    shed_tables: tuple | None = None
 
 
 @dataclass(frozen=True)
@@ -548,9 +556,11 @@ class RingSheet3D:
         n3[:, :, 0], n3[:, :, 2] = nc[:, 0, None], nc[:, 1, None]
         return stations, corners, wake_corners, colloc, n3.reshape(-1, 3)
 
-    def _influence(self, geometry: tuple, wake_gamma: Array) -> tuple[Array, Array, Array]:
+    def _influence(self, geometry: tuple, wake_gamma: Array,
+                   shed: bool = True) -> tuple[Array, Array, Array]:
         """The deformed lattice's influence matrix (P, N half) and the explicit wake's
-        velocities at the collocation points and the ring stations, (P, 3) each."""
+        velocities at the collocation points and the ring stations, (P, 3) each; ``shed``:
+        with the implicit part of the rows shed in the step in the matrix."""
         n, half = self.chordwise, self.half
         stations, _, wake_corners, colloc, lattice_normal = geometry
 
@@ -570,12 +580,25 @@ class RingSheet3D:
             wake_part, slice(0, split), aic_rows, slice(split, n), self.concurrent)
         aic = np.vstack([aic_head, aic_tail])
         k = self.rows_per_step
-        if k > 1:  # the implicit part of the rows shed in the step (module docstring)
-            shed = np.ascontiguousarray(wake_corners[:k, 0, ::2])  # their k stations
-            rows = self._grid.normal_influence(shed, colloc, lattice_normal,
-                                               self._fold64, half)  # (P, k-1, half)
+        if k > 1 and shed:  # the implicit part of the rows shed in the step (module docstring)
+            rows = self._grid.normal_influence(np.ascontiguousarray(wake_corners[:k, 0, ::2]),
+                                               colloc, lattice_normal, self._fold64,
+                                               half)  # (P, k-1, half)
             aic[:, (n - 1) * half:] += np.einsum("pju,j->pu", rows, self._shed_weights)
         return aic, v_wake_c, v_wake_v
+
+    def _shed_tables(self, geometry: tuple) -> tuple[Array, Array]:
+        """Velocity at the collocation points and at the ring stations per unit half-span
+        strength of the trailing-edge ring, through the implicit part of the rows shed in the
+        step: (P, 3, half) each (k > 1)."""
+        stations, _, wake_corners, colloc, _ = geometry
+        shed = wake_corners[: self.rows_per_step, 0, ::2]
+        fold = self._fold_matrix  # (m, half)
+        out = []
+        for pts in (colloc, stations[:-1]):
+            v = ring_velocities_uniform(shed, self.y_edges, pts, self.half)  # (P, k-1, m, 3)
+            out.append(np.einsum("pkjd,k,ju->pdu", v, self._shed_weights, fold))
+        return out[0], out[1]
 
     def operators(self, state: RingState, body: BodyPoints) -> LatticeOperators:
         """The step's geometry-dependent operators at the surface ``body``, for
@@ -583,9 +606,14 @@ class RingSheet3D:
         if self.planar:
             raise InputError("operators: a planar lattice's operators are constant")
         geometry, wake_gamma = self._geometry(state, body), self._shift_wake(state)
-        aic, v_c, v_v = self._influence(geometry, wake_gamma)
+        aic, v_c, v_v = self._influence(geometry, wake_gamma, shed=False)
+        tables = None
+        if self.rows_per_step > 1:  # the shed rows' implicit part: one table for both uses
+            tables = self._shed_tables(geometry)
+            aic[:, (self.chordwise - 1) * self.half:] += np.einsum(
+                "pdu,pd->pu", tables[0], geometry[4])
         return LatticeOperators(sla.lu_factor(aic, check_finite=False), v_c, v_v, wake_gamma,
-                                body, geometry)
+                                body, geometry, tables)
 
     def step(self, state: RingState, body: BodyPoints,
              operators: LatticeOperators | None = None) -> tuple[RingState, Loads3D]:
@@ -637,7 +665,10 @@ class RingSheet3D:
             implicit = np.outer(self._shed_weights, gamma[-1])  # (k-1, m)
             wake_gamma = wake_gamma.copy()
             wake_gamma[: k - 1] += implicit
-            if not self.planar:  # and it induces velocities at the load points
+            if operators is not None:  # through the tables of the operators' surface
+                v_wake_c = v_wake_c + operators.shed_tables[0] @ g_half[-1]
+                v_wake_v = v_wake_v + operators.shed_tables[1] @ g_half[-1]
+            elif not self.planar:  # and it induces velocities at the load points
                 v_wake_c = v_wake_c + self._grid.induced(shed, colloc, implicit)
                 v_wake_v = v_wake_v + self._grid.induced(
                     shed, np.ascontiguousarray(stations[:-1]), implicit)
