@@ -497,3 +497,27 @@ def ring_velocities_uniform(
     out = np.empty((args[3].shape[0] * n_points_y, rings, strips, 3))
     _uniform_velocities(*args, bool(semi_infinite), float(core) ** 4, out)
     return out
+
+
+@numba.njit(cache=True, nogil=True)
+def _weighted_fold(v, weights, fold, out):
+    out[:] = 0.0
+    for p in range(v.shape[0]):
+        for k in range(v.shape[1]):
+            wk = weights[k]
+            for j in range(v.shape[2]):
+                u = fold[j]
+                for d in range(3):
+                    out[p, d, u] += wk * v[p, k, j, d]
+
+
+def weighted_fold(v: NDArray[np.float64], weights: NDArray[np.float64],
+                  fold: NDArray[np.int64], unknowns: int) -> NDArray[np.float64]:
+    """``out[p, d, fold[j]] += weights[k] v[p, k, j, d]``: ring velocities (P, K, m, 3) of
+    :func:`ring_velocities_uniform` weighted over the rings and summed over the strips of
+    each unknown, shape (P, 3, unknowns)."""
+    out = np.empty((v.shape[0], 3, int(unknowns)))
+    _weighted_fold(np.ascontiguousarray(v, dtype=np.float64),
+                   np.ascontiguousarray(weights, dtype=np.float64),
+                   np.ascontiguousarray(fold, dtype=np.int64), out)
+    return out

@@ -87,7 +87,9 @@ from flagflutter.aero.nonlinear.ring_kernel import (
     UniformGrid,
     ring_velocities,
     ring_velocities_uniform,
+    weighted_fold,
 )
+from flagflutter.aero.nonlinear.ring_loads import surface_loads
 from flagflutter.errors import InputError
 
 __all__ = ["BodyPoints", "LatticeOperators", "Loads3D", "RingSheet3D", "RingState", "Wake3DOptions"]
@@ -593,11 +595,10 @@ class RingSheet3D:
         step: (P, 3, half) each (k > 1)."""
         stations, _, wake_corners, colloc, _ = geometry
         shed = wake_corners[: self.rows_per_step, 0, ::2]
-        fold = self._fold_matrix  # (m, half)
         out = []
         for pts in (colloc, stations[:-1]):
             v = ring_velocities_uniform(shed, self.y_edges, pts, self.half)  # (P, k-1, m, 3)
-            out.append(np.einsum("pkjd,k,ju->pdu", v, self._shed_weights, fold))
+            out.append(weighted_fold(v, self._shed_weights, self._fold64, self.half))
         return out[0], out[1]
 
     def operators(self, state: RingState, body: BodyPoints) -> LatticeOperators:
@@ -673,37 +674,28 @@ class RingSheet3D:
                 v_wake_v = v_wake_v + self._grid.induced(
                     shed, np.ascontiguousarray(stations[:-1]), implicit)
         # loads at t + 1/2
-        g_avg = 0.5 * (gamma + state.gamma)[:, :half]
-        h_avg = np.diff(np.vstack([np.zeros((1, half)), g_avg]), axis=0)
-        tau = np.stack([nv[:, 1], -nv[:, 0]], axis=1)  # chordwise tangent at the stations
         strip = self.span / self.spanwise
-        mult = self.multiplicity
         if self.planar:
             vt = np.full((n, half), self.speed)
             vy = np.zeros((n, half))
-        else:
-            v_rel = (v_wake_v[:, [0, 2]] + u_inf[[0, 2]][None, :]
-                     - np.repeat(vsv, half, axis=0)).reshape(n, half, 2)
-            vt = np.einsum("khd,kd->kh", v_rel, tau)
-            vy = v_wake_c[:, 1].reshape(n, half)
-        new_state = RingState(gamma, wake_gamma, wake_corners, corners, (vt, vy, nv, nc))
-        if self.centred and state.interface is not None:  # the terms at t + 1/2
-            vt0, vy0, nv0, nc0 = state.interface
-            vt, vy = 0.5 * (vt + vt0), 0.5 * (vy + vy0)
-            # the mean of the normals (not renormalised: shorter by cos(d theta / 2), second
-            # order in dt; and the paper's unnormalised (-dw/ds, 1) stays exactly linear)
-            nv, nc = 0.5 * (nv + nv0), 0.5 * (nc + nc0)
-        if self.planar:
-            spanwise = 0.0
-        else:
-            g_full = 0.5 * (gamma + state.gamma)
-            padded = np.hstack([np.zeros((n, 1)), g_full, np.zeros((n, 1))])
-            dg = 0.5 * (padded[:, 2:] - padded[:, :-2])[:, :half]
-            spanwise = rho * vy * dg * self.dx
-        steady = rho * vt * h_avg * strip  # (N, half), N
-        unsteady = rho * (gamma - state.gamma)[:, :half] / self.dt * self.dx * strip + spanwise
-        f_v = (steady @ mult)[:, None] * nv
-        f_c = (unsteady @ mult)[:, None] * nc
+            new_state = RingState(gamma, wake_gamma, wake_corners, corners, (vt, vy, nv, nc))
+            if self.centred and state.interface is not None:  # the terms at t + 1/2
+                # the mean of the normals (not renormalised: shorter by cos(d theta / 2),
+                # second order in dt; and the paper's unnormalised (-dw/ds, 1) stays linear)
+                nv, nc = 0.5 * (nv + state.interface[2]), 0.5 * (nc + state.interface[3])
+            g_avg = 0.5 * (gamma + state.gamma)[:, :half]
+            h_avg = np.diff(np.vstack([np.zeros((1, half)), g_avg]), axis=0)
+            steady = rho * vt * h_avg * strip  # (N, half), N
+            unsteady = rho * (gamma - state.gamma)[:, :half] / self.dt * self.dx * strip
+            f_v = (steady @ self.multiplicity)[:, None] * nv
+            f_c = (unsteady @ self.multiplicity)[:, None] * nc
+        else:  # compiled (ring_loads; the same formulas with the wake's velocities)
+            previous = state.interface if self.centred else None
+            vt, vy, f_v, f_c = surface_loads(
+                gamma, state.gamma, v_wake_v, v_wake_c, vsv, nv, nc, previous,
+                speed=self.speed, density=rho, strip=strip, dx=self.dx, dt=self.dt,
+                multiplicity=self.multiplicity)
+            new_state = RingState(gamma, wake_gamma, wake_corners, corners, (vt, vy, nv, nc))
         total = f_v.sum(axis=0) + f_c.sum(axis=0)
         loads = Loads3D(force_vortex=f_v, force_colloc=f_c, lift=float(total[1]),
                         drag=float(total[0]))
