@@ -59,7 +59,7 @@ LA_DURATION_S = 0.1
 lattice, about two periods (``--quick``: :data:`LA_QUICK_DURATION_S`)."""
 LA_QUICK_DURATION_S = 0.02
 
-LA_OPTIONS = {"time_step_ratio": 6, "tol": 1e-4, "lumped_wake": 8}
+LA_OPTIONS = {"time_step_ratio": 6, "tol": 1e-4, "lumped_wake": 8, "frozen_geometry": True}
 """The large-amplitude march's options in the bench (``run_bench(la_options=...)`` replaces
 them): dt = 6 dx / U, coupling tolerance 1e-4, the far wake lumped after 8 rows. On the paper's
 lattice at 30 m/s its limit cycle is within 0.14 % in r.m.s. and 0.36 % in frequency of

@@ -63,6 +63,8 @@ def _counter():
     ({"speed": 30, "duration": 0.0}, "options.duration: must be > 0 s (got 0.0)"),
     ({"speed": 30, "initial-amplitude": 0.6},
      "options.initial-amplitude: must be <= 0.5 (got 0.6)"),
+    ({"speed": 30, "frozen-geometry": 1},
+     "options.frozen-geometry: must be true or false (got 1)"),
     ({"speed": 30, "durration": 1.0},
      "options.durration: unknown option of 'large-amplitude' (did you mean 'duration'?)"),
 ])

@@ -142,6 +142,12 @@ def lco(
         "Large-amplitude model, 3D: the far wake in rings doubling in length after every N "
         "rings (default 0: none; 8 moves the paper lattice's cycle by 0.02 %)."
     )] = None,
+    frozen_geometry: Annotated[bool, typer.Option(
+        "--frozen-geometry",
+        help="Large-amplitude model, 3D: the coupling's corrections reuse the step's first "
+             "lattice operators (one lattice build a step; moves the paper lattice's cycle by "
+             "2e-7 at the default tolerance: docs/large_amplitude_speed.md)."
+    )] = False,
     checkpoint: CheckpointOpt = None,
     plot: PlotOpt = None,
     animate: AnimateOpt = None,
@@ -171,12 +177,13 @@ def lco(
                          structure=(structure or LaStructureOpt.EXACT).value,
                          interface=None if interface is None else interface.value,
                          time_step_ratio=time_step_ratio, tol=tol, lumped_wake=lumped_wake,
-                         duration=duration, initial_amplitude=initial_amplitude, save=save,
-                         checkpoint=checkpoint, plot=plot, as_json=as_json,
-                         viz=(animate, paraview))
+                         frozen_geometry=frozen_geometry, duration=duration,
+                         initial_amplitude=initial_amplitude, save=save, checkpoint=checkpoint,
+                         plot=plot, as_json=as_json, viz=(animate, paraview))
         return
     reject({"--aerodynamics": aerodynamics, "--structure": structure, "--interface": interface,
             "--time-step-ratio": time_step_ratio, "--tol": tol, "--lumped-wake": lumped_wake,
+            "--frozen-geometry": frozen_geometry or None,
             "--checkpoint": checkpoint, "--plot": plot},
            "only with --model large-amplitude")
     aero = aero or AeroModel.ROM
@@ -235,7 +242,7 @@ def _large_amplitude(c: Case, *, speed: float | None, speeds: str | None, direct
                      checkpoint: Path | None, plot: Path | None, as_json: bool,
                      viz: tuple[Path | None, Path | None] = (None, None),
                      time_step_ratio: int | None = None, tol: float | None = None,
-                     lumped_wake: int | None = None) -> None:
+                     lumped_wake: int | None = None, frozen_geometry: bool = False) -> None:
     """``flagflutter lco --model large-amplitude`` (docs/large_amplitude_cli.md)."""
     options: dict[str, Any] = dict(aerodynamics=aerodynamics, structure=structure,
                                    duration=3.0 if duration is None else duration,
@@ -271,6 +278,10 @@ def _large_amplitude(c: Case, *, speed: float | None, speeds: str | None, direct
             raise InputError(f"--lumped-wake: must be an integer >= 0 (got {lumped_wake})")
         if lumped_wake:
             options["lumped_wake"] = lumped_wake
+    if frozen_geometry:
+        if c.model.aerodynamics == "2d":
+            raise InputError("--frozen-geometry: only for model.aerodynamics = '3d'")
+        options["frozen_geometry"] = True
     model = (f"large-amplitude model ({c.model.aerodynamics}, {aerodynamics} lattice, "
              f"{structure} plate)")
     if speeds is None:

@@ -73,7 +73,8 @@ def march_large_amplitude(
             raise InputError("aerodynamics: 'linear' needs model.aerodynamics = '3d' (the 2D "
                              "large-amplitude model has the nonlinear lattice only)")
         for name, neutral in (("interface", "exact"), ("rest_shape", None),
-                              ("time_step_ratio", 1), ("lumped_wake", 0)):
+                              ("time_step_ratio", 1), ("lumped_wake", 0),
+                              ("frozen_geometry", False)):
             value = options.pop(name, None)
             if value is not None and (neutral is None or value != neutral):
                 raise InputError(f"{name}: only in the 3D large-amplitude model "

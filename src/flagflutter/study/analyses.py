@@ -63,6 +63,10 @@ class Option:
         unit = "" if self.unit == "1" else f" {self.unit}"
         if self.kind is list:
             return self._check_list(value, where, unit)
+        if self.kind is bool:
+            if not isinstance(value, bool):
+                raise InputError(f"{where}: must be true or false (got {value!r})", field=where)
+            return value
         if self.kind is str:
             if not isinstance(value, str) or (self.choices and value not in self.choices):
                 allowed = ", ".join(repr(c) for c in self.choices)
@@ -374,6 +378,8 @@ ANALYSES: dict[str, Analysis] = {
             Option("lumped-wake", int, 0,
                    "3D: far wake in rings doubling in length after every N rings (0: none)",
                    low=0, high=1000),
+            Option("frozen-geometry", bool, False,
+                   "3D: the coupling's corrections with the step's first lattice operators"),
             Option("window", float, None,
                    "window of the steady-state test (default min(0.5 s, duration / 3))", "s",
                    low=0.0, low_open=True, high=1e4),

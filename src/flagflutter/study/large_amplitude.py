@@ -24,7 +24,7 @@ LA_KEYWORDS = {"aerodynamics": "aerodynamics", "structure": "structure",
                "interface": "interface", "duration": "duration",
                "initial-amplitude": "initial_amplitude", "window": "window_s", "rtol": "rtol",
                "time-step-ratio": "time_step_ratio", "tol": "tol",
-               "lumped-wake": "lumped_wake"}
+               "lumped-wake": "lumped_wake", "frozen-geometry": "frozen_geometry"}
 """Study option -> keyword of the large-amplitude functions (a new marcher option that a study
 should reach is one more entry here and one more :class:`~flagflutter.study.analyses.Option`)."""
 
@@ -55,7 +55,8 @@ def run_point(case: Case, options: dict[str, Any]) -> dict[str, Any]:
     kw = {name: options[key] for key, name in LA_KEYWORDS.items() if key in options}
     if kw.get("interface") == "exact":  # as the command: the marcher's default, not passed
         del kw["interface"]
-    for name, default in (("time_step_ratio", 1), ("lumped_wake", 0), ("tol", None)):
+    for name, default in (("time_step_ratio", 1), ("lumped_wake", 0), ("tol", None),
+                          ("frozen_geometry", False)):
         if name in kw and kw[name] == default:  # the same: the defaults stay out of the keys
             del kw[name]
     if "speed" in options:
