@@ -130,7 +130,7 @@ def march_large_amplitude_3d(
     lumped_wake : int
         0 (default): the wake's velocity at the body from every wake row. n > 0: the far wake
         in rings doubling in length after every n rings (the first n rows as they are;
-        :func:`~flagflutter.aero.nonlinear.rings3d.lumped_wake`), prescribed wake only. An
+        :func:`~flagflutter.aero.nonlinear.far_wake.lumped_wake`), prescribed wake only. An
         approximation (issue 14): on the paper's lattice at 30 m/s, n = 8 moves the cycle's
         r.m.s. by +0.018 % and its frequency by -0.0002 % and takes 26 wake stations instead
         of 60 (docs/large_amplitude_speed.md).
