@@ -91,7 +91,8 @@ def _speed_list(lo: float, hi: float, step: float) -> list[float]:
 LARGE_AMPLITUDE_FULL: dict[str, Any] = dict(
     variants=["full", "paper"], chordwise=30, spanwise=4, wake_rows=30, duration=3.0,
     speed_ratios=[0.94, 1.01, 1.04, 1.12, 1.3],
-    initial_amplitude=0.01, march_options={"time_step_ratio": 2}, coarse=False)
+    initial_amplitude=0.01, march_options={"time_step_ratio": 2, "frozen_geometry": True},
+    coarse=False)
 """Large-amplitude sweeps of the full run: the lattice, simulated seconds per speed, speeds as
 multiples of that lattice's U_f (denser near U_f), variants (keys of
 :data:`flagflutter.report.large_amplitude_stage.VARIANTS`) and options passed to the march.
@@ -100,14 +101,17 @@ The lattice (issue 14: within 2 % of the paper lattice's amplitude at 30 m/s): 3
 wake rows and dt = 2 dx / U (0.82 ms) gives an r.m.s. trailing-edge w/L of 0.16463 at 30 m/s,
 0.05 % below the paper's 60 x 5 lattice at dt = dx / U (0.16471), frequency 20.76 Hz against
 21.01 (-1.2 %; docs/large_amplitude_speed.md; both with the time-centred loads). The speed
-list fits the full run's budget (5 minutes more on 2 cores): 9 runs of 3 s a variant."""
+list fits the full run's budget (5 minutes more on 2 cores): 9 runs of 3 s a variant. The
+coupling's corrections reuse each step's lattice operators (``frozen_geometry``: one lattice
+build a step instead of ~2.6; the cycle moves by ~2e-7 at the default tolerance,
+docs/large_amplitude_speed.md, lever 19)."""
 
 LARGE_AMPLITUDE_SPEEDS_DENSE = [0.93, 0.97, 1.01, 1.03, 1.06, 1.1, 1.16, 1.22, 1.3]
 """The speed ratios to use once the march is 2x faster (denser near U_f)."""
 
 LARGE_AMPLITUDE_QUICK: dict[str, Any] = dict(
     LARGE_AMPLITUDE_FULL, chordwise=10, spanwise=2, wake_rows=10, duration=2.0,
-    speed_ratios=[0.94, 1.04, 1.3], march_options={}, coarse=True)
+    speed_ratios=[0.94, 1.04, 1.3], march_options={"frozen_geometry": True}, coarse=True)
 """The quick run's: a coarse lattice (labelled so on the page; dt = dx / U, already 26 steps a
 period), 3 speeds of 2 s (runs shorter
 than 1.5 s cannot settle: the steady-state test needs 3 windows of 0.5 s). 4 speeds (7 runs a
