@@ -6,6 +6,7 @@ from pathlib import Path
 from typing import Annotated
 
 import typer
+from rich.markup import escape
 from rich.table import Table
 
 from flagflutter.cli.common import (
@@ -58,6 +59,8 @@ def reproduce(
             elif event == "done":
                 running.pop(name, None)
                 how = "cached" if info.get("cached") else f"{info.get('seconds', 0.0):.1f} s"
+                if info.get("error"):
+                    how = f"[red]failed[/red]: {escape(info['error'])}"
                 bar.console.print(f"  done  {titles.get(name, name)} ({how})")
                 bar.advance(task)
             bar.update(task, description="running: " + (", ".join(running.values()) or "-"))
@@ -72,6 +75,8 @@ def reproduce(
         table.add_row(t.stage, t.title, "cached" if t.cached else f"{t.seconds:.1f}")
     table.add_row("total", "", f"{result.seconds:.1f}")
     err.print(table)
+    if result.stages_failed:
+        err.print(f"[yellow]stages failed: {', '.join(result.stages_failed)}[/yellow]")
     if result.figures_failed:
         err.print(f"[yellow]figures not drawn: {', '.join(result.figures_failed)}[/yellow]")
     err.print(f"report: {result.index}")

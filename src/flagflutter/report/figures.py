@@ -27,6 +27,7 @@ from flagflutter.report.cubic_figures import (
     fig_runaway,
     fig_stiffness_history,
 )
+from flagflutter.report.flag_figures import fig_flag_lco, fig_flag_thresholds
 from flagflutter.report.large_amplitude_figure import fig_large_amplitude
 from flagflutter.report.linear_figures import (
     fig_2d3d,
@@ -62,6 +63,8 @@ FIGURES: list[tuple[str, Callable[..., str]]] = [
     ("runaway", fig_runaway),
     ("branches", fig_branches),
     ("large_amplitude", fig_large_amplitude),
+    ("flag_thresholds", fig_flag_thresholds),
+    ("flag_lco", fig_flag_lco),
 ]
 
 

@@ -27,6 +27,7 @@ from jinja2 import Environment, PackageLoader, StrictUndefined
 from markupsafe import Markup
 
 from flagflutter.report.cache import jsonable
+from flagflutter.report.flag_section import add_flag_section
 from flagflutter.report.formatting import deviation, fmt, fnum, pct
 from flagflutter.report.labels import VARIANT_LABEL
 from flagflutter.report.reference import CITATION, Reference
@@ -334,6 +335,8 @@ def _stage_rows(stage_info: Iterable[tuple[Any, dict[str, Any]]],
         t = by.get(spec.id)
         took = "cached" if t is not None and t.cached else (
             f"{t.seconds:.1f} s" if t is not None else "-")
+        if t is not None and getattr(t, "error", ""):
+            took = f"failed after {t.seconds:.1f} s"
         opts = json.dumps(jsonable(spec.options))
         if len(opts) > 300:
             opts = opts[:297] + "..."
@@ -356,7 +359,8 @@ def _sec_refs(pg: Page) -> None:
 
 
 def write_page(path: Path, *, data, nums, refs, summary, figures, failed, files, case_toml,
-               quick, stage_info, timings, total_seconds) -> None:
+               quick, stage_info, timings, total_seconds,
+               stages_failed: Mapping[str, str] | None = None) -> None:
     """Write ``index.html``.
 
     Parameters
@@ -383,6 +387,8 @@ def write_page(path: Path, *, data, nums, refs, summary, figures, failed, files,
         This run's timings, the stages' and the figures' and page's.
     total_seconds : float
         Wall time of the run.
+    stages_failed : dict, optional
+        Stage id -> error, for the stages that raised (a warning at the top of the page).
     """
     from flagflutter.version import __version__
 
@@ -401,12 +407,14 @@ def write_page(path: Path, *, data, nums, refs, summary, figures, failed, files,
     _sec_runaway(pg)
     _sec_branches(pg)
     _sec_large_amplitude(pg, data)
+    add_flag_section(pg)
     _sec_units(pg)
     _sec_settings(pg, quick, stage_info, timings, total_seconds, files, case_toml)
     _sec_refs(pg)
     page = environment().get_template("index.html.j2").render(
         case_name=nums.get("case_name", ""), version=__version__, citation=CITATION,
-        summary=summary, quick=quick, toc=pg.toc, failed=list(failed), parts=pg.parts)
+        summary=summary, quick=quick, toc=pg.toc, failed=list(failed), parts=pg.parts,
+        stages_failed=dict(stages_failed or {}))
     tmp = path.with_suffix(".html.tmp")
     tmp.write_text(page, "utf-8")
     tmp.replace(path)

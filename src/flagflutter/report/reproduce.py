@@ -12,7 +12,15 @@ from the stages' data, and writes::
     OUT/data/*.nc|csv       every curve (NetCDF with units and descriptions; CSV)
     OUT/cache/              finished stages
 
-Stages run in parallel worker processes (``jobs``, default: up to two).
+Stages run in parallel worker processes (``jobs``, default: up to two). A stage that raises
+does not stop the run: it is not cached (the next run computes it again), its error is in
+``timings.json``, in the page's warning at the top and in :attr:`ReproduceResult.stages_failed`,
+and the sections and figures that need it say that it did not run.
+
+When the case is a bare flag (no rigid support: ``support.length = 0``,
+:func:`flagflutter.report.flag_stages.is_bare_flag`) the plan gets the flag stages
+(:func:`~flagflutter.report.flag_stages.flag_specs`) and the page its "flag literature" section;
+``flag=True`` / ``False`` forces it on or off.
 """
 
 from __future__ import annotations
@@ -30,6 +38,7 @@ from typing import Any
 
 from flagflutter.case import Case, case_to_toml
 from flagflutter.report.cache import StageCache, StageOutput, jsonable, stage_key
+from flagflutter.report.flag_stages import flag_specs, is_bare_flag
 from flagflutter.report.reference import load_reference
 from flagflutter.report.stages import StageSpec, plan, run_stage_function
 from flagflutter.version import __version__
@@ -49,6 +58,7 @@ class StageTiming:
     title: str
     seconds: float
     cached: bool
+    error: str = ""
 
 
 @dataclass
@@ -67,6 +77,8 @@ class ReproduceResult:
         Wall time of the whole run.
     figures_failed : dict
         Figure key -> error, for figures that could not be drawn (normally empty).
+    stages_failed : dict
+        Stage id -> error, for stages that raised (normally empty; not cached).
     """
 
     out: Path
@@ -74,6 +86,7 @@ class ReproduceResult:
     timings: list[StageTiming] = field(default_factory=list)
     seconds: float = 0.0
     figures_failed: dict[str, str] = field(default_factory=dict)
+    stages_failed: dict[str, str] = field(default_factory=dict)
 
     @property
     def index(self) -> Path:
@@ -91,15 +104,19 @@ def _worker_env() -> None:
     os.environ.setdefault("MKL_NUM_THREADS", "1")
 
 
-def _run_and_store(spec: StageSpec, case: Case, root: str, key: str) -> float:
-    """Worker: compute one stage and store it in the cache; returns the seconds taken."""
+def _run_and_store(spec: StageSpec, case: Case, root: str, key: str) -> tuple[float, str]:
+    """Worker: compute one stage and store it in the cache; returns the seconds taken and ""
+    (or the error of a stage that raised: nothing is stored)."""
     _worker_env()
     t0 = time.perf_counter()
-    out = run_stage_function(spec.function, case, spec.options)
+    try:
+        out = run_stage_function(spec.function, case, spec.options)
+    except Exception as exc:  # one failed analysis must not lose the others
+        return time.perf_counter() - t0, f"{type(exc).__name__}: {exc}"
     seconds = time.perf_counter() - t0
     StageCache(root).save(spec.id, key, out, extra={"seconds": seconds, "title": spec.title,
                                                     "options": jsonable(spec.options)})
-    return seconds
+    return seconds, ""
 
 
 def _draw(keys: list[str], entries: list[tuple[str, str]], root: str, out: str):
@@ -142,6 +159,7 @@ def reproduce(
     stages: list[StageSpec] | None = None,
     jobs: int | None = None,
     large_amplitude: dict[str, Any] | None = None,
+    flag: bool | None = None,
 ) -> ReproduceResult:
     """Run every analysis of the paper on ``case`` and write the report folder ``out``.
 
@@ -163,6 +181,9 @@ def reproduce(
     large_amplitude : dict, optional
         Settings of the large-amplitude sweeps (lattice, duration, speeds, variants, march
         options: :func:`~flagflutter.report.stages.large_amplitude_specs`); not with ``stages``.
+    flag : bool, optional
+        Add the bare-flag stages and section (default: when the case has no support,
+        :func:`~flagflutter.report.flag_stages.is_bare_flag`); not with ``stages``.
 
     Returns
     -------
@@ -180,6 +201,8 @@ def reproduce(
         specs = list(stages)
     else:
         specs = plan(quick) if large_amplitude is None else plan(quick, large_amplitude)
+        if flag if flag is not None else is_bare_flag(case):
+            specs += flag_specs(case, quick)
     jobs = jobs if jobs is not None else min(2, os.cpu_count() or 1)
     jobs = max(1, int(jobs))
     case_toml = case_to_toml(case)
@@ -201,9 +224,9 @@ def reproduce(
     if jobs == 1 or len(todo) <= 1:
         for s in todo:
             emit("start", s.id, {})
-            sec = _run_and_store(s, case, str(cache.root), keys[s.id])
-            timings[s.id] = StageTiming(s.id, s.title or s.id, sec, False)
-            emit("done", s.id, {"seconds": sec, "cached": False})
+            sec, error = _run_and_store(s, case, str(cache.root), keys[s.id])
+            timings[s.id] = StageTiming(s.id, s.title or s.id, sec, False, error)
+            emit("done", s.id, {"seconds": sec, "cached": False, "error": error})
     elif todo:
         with _executor(jobs) as pool:
             pending = {}
@@ -216,9 +239,9 @@ def reproduce(
                 finished, _ = wait(pending, return_when=FIRST_COMPLETED)
                 for fut in finished:
                     s = pending.pop(fut)
-                    sec = fut.result()
-                    timings[s.id] = StageTiming(s.id, s.title or s.id, sec, False)
-                    emit("done", s.id, {"seconds": sec, "cached": False})
+                    sec, error = fut.result()
+                    timings[s.id] = StageTiming(s.id, s.title or s.id, sec, False, error)
+                    emit("done", s.id, {"seconds": sec, "cached": False, "error": error})
 
     entries = [(s.id, keys[s.id]) for s in specs]
     # figures (in parallel too), data export, summary, page
@@ -248,12 +271,14 @@ def reproduce(
     (out / "timings.json").write_text(json.dumps(
         {"total_seconds": total, "jobs": jobs,
          "stages": [t.__dict__ for t in ordered]}, indent=1), "utf-8")
+    stages_failed = {t.stage: t.error for t in ordered if t.error}
     write_page(out / "index.html", data=data, nums=nums, refs=refs, summary=summary,
                figures=done, failed=failed, files=files, case_toml=case_toml, quick=quick,
-               stage_info=stage_info, timings=ordered, total_seconds=total)
+               stage_info=stage_info, timings=ordered, total_seconds=total,
+               stages_failed=stages_failed)
     emit("done", "page", {"seconds": timings["page"].seconds, "cached": False})
     return ReproduceResult(out=out, summary=summary, timings=ordered, seconds=total,
-                           figures_failed=failed)
+                           figures_failed=failed, stages_failed=stages_failed)
 
 
 def _stored_meta(cache: StageCache, stage: str, key: str) -> dict[str, Any]:

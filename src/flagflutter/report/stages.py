@@ -27,6 +27,7 @@ from flagflutter.report.cubic_stages import (
     stage_lco_runaway,
     stage_lco_sweep,
 )
+from flagflutter.report.flag_stages import stage_flag_lco, stage_flag_thresholds
 from flagflutter.report.large_amplitude_stage import VARIANTS as LA_VARIANTS
 from flagflutter.report.large_amplitude_stage import stage_large_amplitude
 from flagflutter.report.linear_stages import (
@@ -57,6 +58,8 @@ STAGES: dict[str, Callable[..., StageOutput]] = {
     "lco_points": stage_lco_points,
     "lco_sweep": stage_lco_sweep,
     "lco_runaway": stage_lco_runaway,
+    "flag_thresholds": stage_flag_thresholds,
+    "flag_lco": stage_flag_lco,
 }
 
 

@@ -2,8 +2,9 @@
 
 The summary is flat: ``run.*`` (the run's settings), ``ours.*`` (every number of the run,
 timings left out), ``paper.*`` / ``experiment.*`` (the reference values of
-``data/paper_reference.toml``) and ``deviation.*``, the relative deviations of the pairs of
-:data:`COMPARISONS`.
+``data/paper_reference.toml``), ``deviation.*``, the relative deviations of the pairs of
+:data:`COMPARISONS`, and ``flag_literature.*``, the bare-flag section's numbers (the flag stages'
+``flag_*`` numbers, not repeated under ``ours.*``; :func:`~.flag_section.flag_summary`).
 """
 
 from __future__ import annotations
@@ -13,6 +14,7 @@ from pathlib import Path
 from typing import Any
 
 from flagflutter.report.cache import jsonable
+from flagflutter.report.flag_section import flag_summary
 from flagflutter.report.formatting import fnum
 from flagflutter.report.reference import Reference
 
@@ -96,7 +98,7 @@ def build_summary(nums: dict[str, Any], refs: dict[str, Reference],
     (ours - reference) / reference, for the pairs of :data:`COMPARISONS`)."""
     out: dict[str, Any] = {f"run.{k}": v for k, v in run.items()}
     for k in sorted(nums):
-        if k.endswith("_seconds"):
+        if k.endswith("_seconds") or k.startswith("flag_"):
             continue
         out[f"ours.{k}"] = jsonable(nums[k])
     for name, r in refs.items():
@@ -105,6 +107,7 @@ def build_summary(nums: dict[str, Any], refs: dict[str, Reference],
         a = fnum(nums.get(ours))
         b = fnum(refs[ref].value) if ref in refs else None
         out[f"deviation.{cid}"] = None if a is None or b in (None, 0.0) else (a - b) / b
+    out.update(flag_summary(nums))
     return out
 
 
