@@ -72,7 +72,8 @@ def reproduce(
     table.add_column("what")
     table.add_column("seconds", justify="right")
     for t in result.timings:
-        table.add_row(t.stage, t.title, "cached" if t.cached else f"{t.seconds:.1f}")
+        table.add_row(t.stage, t.title, "cached" if t.cached else (
+            f"failed, {t.seconds:.1f}" if t.error else f"{t.seconds:.1f}"))
     table.add_row("total", "", f"{result.seconds:.1f}")
     err.print(table)
     if result.stages_failed:

@@ -16,6 +16,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from matplotlib.ticker import NullFormatter, ScalarFormatter
 
 from flagflutter.report.figure_tools import new_figure, save_figure
 
@@ -67,6 +68,8 @@ def fig_flag_thresholds(data: dict[str, Any], nums: dict[str, Any], refs: dict[s
                       rotation=90, va="top", ha="right", fontsize=8)
     ax_u.set_xscale("log")
     ax_u.set_yscale("log")
+    ax_u.yaxis.set_major_formatter(ScalarFormatter())
+    ax_u.yaxis.set_minor_formatter(NullFormatter())
     ax_u.set_ylabel("critical reduced velocity U*_c (nondimensional)")
     ax_w.set_ylabel("omega*_c = omega_c tau (nondimensional)")
     ax_w.set_xlabel("mass ratio M* = rho_f L / (rho_m h) (nondimensional)")

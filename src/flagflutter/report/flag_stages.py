@@ -68,7 +68,7 @@ linear lattice with forces at the vortices (docs/flag_2d_nonlinear.md) below the
 first onset would not be flutter; N = 16 with 3 modes is clean (U*_c = 5.16, omega*_c =
 17.3)."""
 
-_MASS_RATIOS_QUICK = _MASS_RATIOS_FULL[::3]
+_MASS_RATIOS_QUICK = _MASS_RATIOS_FULL[::6]
 FLAG_QUICK: dict[str, Any] = dict(
     two_d=dict(mass_ratios=_MASS_RATIOS_QUICK, grid_ratio=1.12,
                survey=dict(chordwise=16, wake_chords=10.0, modes=8),
@@ -76,16 +76,18 @@ FLAG_QUICK: dict[str, Any] = dict(
     three_d=dict(mass_ratios=_MASS_RATIOS_QUICK, grid_ratio=1.12,
                  survey=dict(chordwise=12, spanwise=3, wake_chords=5.0, modes=6),
                  refine=[dict(chordwise=n, spanwise=s, wake_chords=10.0, modes=6)
-                         for n, s in ((20, 4), (30, 6))]),
+                         for n, s in ((12, 3), (20, 4))]),
     lco=dict(mass_ratio=1.0, chordwise=8, modes=2, wake_chords=10.0,
-             speed_ratios=[0.9, 1.2, 1.45], duration_tau=5.0, seed=0.05, window_tau=1.2,
+             speed_ratios=[0.9, 1.3], duration_tau=5.0, seed=0.05, window_tau=1.2,
              tol=1e-8),
 )
-"""The quick run's: 7 M* (0.01 to 20, a factor 3.55 apart: too sparse to number branches), a
-coarser survey grid (12 % apart) and lattice (N = 16, 12 x 3), refinement to N = 120 (2D) and
-30 x 6 (3D); LCO on
-8 panels with 2 Ritz modes (3 modes there have the spurious root; 2 are clean: U*_c = 4.15, 24 %
-below the full run's lattice), 5 tau per speed at three speeds (5 runs)."""
+"""The quick run's: 4 M* (0.01, 0.126, 1.59, 20: a factor 12.6 apart, too sparse to number
+branches) and the case's own, a coarser survey grid (12 % apart) and lattice (N = 16, 12 x 3),
+refinement to N = 120 (2D) and 20 x 4 (3D); LCO on 8 panels with 2 Ritz modes (3 modes there
+have the spurious root; 2 are clean: U*_c = 4.15, 20 % below the full run's lattice), 5 tau per
+speed at 0.9 and 1.3 U*_c, up and back down (3 runs: the down run at 0.9 U*_c starts from the
+cycle at 1.3, the test of hysteresis). Measured with 7 M*, refinement to 30 x 6 and three LCO
+speeds: 519 s of stages at a load of 5.5 on 2 cores, over the budget (about a minute more)."""
 
 
 def is_bare_flag(case: Case) -> bool:
@@ -127,7 +129,11 @@ def _with_own(mass_ratios: list[float], own: float) -> list[float]:
 
 
 def flag_specs(case: Case, quick: bool = False) -> list:
-    """The stages of the flag section for ``case`` (the case's own M* and H* added)."""
+    """The stages of the flag section for ``case`` (the case's own M* and H* added).
+
+    Costs (for the order in which the report starts its stages, longest first) on the scale of
+    :func:`~flagflutter.report.stages.plan`'s: about one unit per 20 s measured at load 5 on 2
+    cores."""
     from flagflutter.report.stages import StageSpec
 
     conf = FLAG_QUICK if quick else FLAG_FULL
@@ -137,18 +143,18 @@ def flag_specs(case: Case, quick: bool = False) -> list:
     two = dict(conf["two_d"], mass_ratios=_with_own(conf["two_d"]["mass_ratios"], own_m),
                aspect_ratio=None, own_mass_ratio=own_m)
     specs.append(StageSpec("flag_thresholds_2d", "flag_thresholds", two,
-                           (6 if quick else 60) * len(two["mass_ratios"]) / 20,
+                           (0.6 if quick else 3.0) * len(two["mass_ratios"]),
                            "bare flag: U*_c(M*), infinite span"))
     if not nd["infinite_span"]:
         three = dict(conf["three_d"], mass_ratios=_with_own(conf["three_d"]["mass_ratios"], own_m),
                      aspect_ratio=float(nd["aspect_ratio"]), own_mass_ratio=own_m)
         specs.append(StageSpec("flag_thresholds_3d", "flag_thresholds", three,
-                               (3 if quick else 30) * len(three["mass_ratios"]) / 10,
+                               (0.6 if quick else 3.0) * len(three["mass_ratios"]),
                                f"bare flag: U*_c(M*), H* = {nd['aspect_ratio']:g}"))
     lco = conf["lco"]
     specs.append(StageSpec("flag_lco", "flag_lco", dict(lco),
-                           0.01 * lco["chordwise"] * lco["duration_tau"]
-                           * len(lco["speed_ratios"]) * 2,
+                           0.02 * lco["chordwise"] * lco["duration_tau"]
+                           * (2 * len(lco["speed_ratios"]) - 1),
                            f"bare flag: 2D LCO up and down, M* = {lco['mass_ratio']:g}"))
     return specs
 
@@ -269,6 +275,7 @@ def stage_flag_thresholds(case: Case, *, mass_ratios: list[float], grid_ratio: f
         p + "relative_change_last_two": [finite(c / u) if u else None
                                          for c, u in zip(change, fine, strict=True)],
         p + "branch": branch,
+        p + "branch_jump": float(BRANCH_JUMP),
         p + "largest_share_mode": [r["share"] for r in rows],
         p + "notes": [r["note"] for r in rows],
         p + "own_mass_ratio": float(mass_ratios[k_own]),
@@ -305,8 +312,9 @@ def stage_flag_lco(case: Case, *, mass_ratio: float, chordwise: int, modes: int,
     tau a speed, seeded at trailing-edge w/L = ``seed``, steady-state windows of ``window_tau``
     tau; coupling tolerance ``tol``. Numbers under ``flag_lco_``.
     """
+    from flagflutter.large_amplitude.limit_cycle import DEFAULT_RTOL
     from flagflutter.large_amplitude.sweep import large_amplitude_sweep
-    from flagflutter.large_amplitude.sweep_rules import compare_up_down
+    from flagflutter.large_amplitude.sweep_rules import DEFAULT_TOL, compare_up_down
 
     c = flag_case(case, mass_ratio, chordwise=chordwise, wake_chords=wake_chords, modes=modes,
                   force_sampling="vortex")
@@ -315,7 +323,8 @@ def stage_flag_lco(case: Case, *, mass_ratio: float, chordwise: int, modes: int,
     nums: dict[str, Any] = {p + k: v for k, v in dict(
         mass_ratio=float(mass_ratio), chordwise=int(chordwise), modes=int(modes),
         duration_tau=float(duration_tau), seed=float(seed), window_tau=float(window_tau),
-        speed_ratios=[float(q) for q in speed_ratios], tol=float(tol)).items()}
+        speed_ratios=[float(q) for q in speed_ratios], tol=float(tol),
+        up_down_tol=float(DEFAULT_TOL), steady_rtol=float(DEFAULT_RTOL)).items()}
     lin = _lco_linear(c)
     if lin is None:
         nums[p + "conclusion"] = "No linear onset of the LCO lattice up to U* = 30: not swept."
