@@ -20,8 +20,8 @@ from flagflutter.case import Case, builtin_case  # noqa: E402
 from flagflutter.report import reproduce  # noqa: E402
 from flagflutter.report.flag_literature import PUBLISHED, REFERENCES  # noqa: E402
 from flagflutter.report.flag_section import flag_checks  # noqa: E402
-from flagflutter.report.flag_stages import flag_specs, is_bare_flag  # noqa: E402
-from flagflutter.report.stages import StageSpec  # noqa: E402
+from flagflutter.report.flag_stages import is_bare_flag  # noqa: E402
+from flagflutter.report.stages import StageSpec, flag_specs  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[2]
 THRESHOLDS = json.loads((ROOT / "docs" / "data" / "flag_thresholds.json").read_text())

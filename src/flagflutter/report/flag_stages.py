@@ -2,7 +2,8 @@
 
 When the case is a **bare flag** (:func:`is_bare_flag`: ``support.length = 0``, the plate
 clamped at its leading edge with nothing in front, as in most of the flag literature),
-``flagflutter reproduce`` adds these stages (:func:`flag_specs`) and the page its "flag
+``flagflutter reproduce`` adds these stages (:func:`flagflutter.report.stages.flag_specs`) and
+the page its "flag
 literature" section (:mod:`.flag_section`). Everything is computed live from the case's plate
 (its L, m_p = rho_m h, D and damping); the fluid density is set from each mass ratio
 (rho_f = M* m_p / L), the speed is reported as U* = U L sqrt(m_p / D) and the frequency as
@@ -31,11 +32,11 @@ from typing import Any
 import numpy as np
 
 from flagflutter.case import Case, case_with
-from flagflutter.case.numbers import nondimensional, speed_scale
+from flagflutter.case.numbers import speed_scale
 from flagflutter.report.cache import StageOutput
 from flagflutter.report.stage_tools import finite, var, xarray
 
-__all__ = ["BRANCH_JUMP", "FLAG_FULL", "FLAG_QUICK", "flag_case", "flag_specs", "is_bare_flag",
+__all__ = ["BRANCH_JUMP", "FLAG_FULL", "FLAG_QUICK", "flag_case", "is_bare_flag", "own_list",
            "stage_flag_lco", "stage_flag_thresholds"]
 
 BRANCH_JUMP = 1.3
@@ -120,43 +121,12 @@ def flag_case(case: Case, mass_ratio: float, *, chordwise: int, wake_chords: flo
     return case_with(case, **changes)
 
 
-def _with_own(mass_ratios: list[float], own: float) -> list[float]:
+def own_list(mass_ratios: list[float], own: float) -> list[float]:
     """The M* list with the case's own M* added (unless within 0.1 % of one of them)."""
     ms = [float(m) for m in mass_ratios]
     if all(abs(math.log(own / m)) > 1e-3 for m in ms):
         ms.append(float(own))
     return sorted(ms)
-
-
-def flag_specs(case: Case, quick: bool = False) -> list:
-    """The stages of the flag section for ``case`` (the case's own M* and H* added).
-
-    Costs (for the order in which the report starts its stages, longest first) on the scale of
-    :func:`~flagflutter.report.stages.plan`'s: about one unit per 20 s measured at load 5 on 2
-    cores."""
-    from flagflutter.report.stages import StageSpec
-
-    conf = FLAG_QUICK if quick else FLAG_FULL
-    nd = nondimensional(case)
-    own_m = float(nd["mass_ratio"])
-    specs = []
-    two = dict(conf["two_d"], mass_ratios=_with_own(conf["two_d"]["mass_ratios"], own_m),
-               aspect_ratio=None, own_mass_ratio=own_m)
-    specs.append(StageSpec("flag_thresholds_2d", "flag_thresholds", two,
-                           (0.6 if quick else 3.0) * len(two["mass_ratios"]),
-                           "bare flag: U*_c(M*), infinite span"))
-    if not nd["infinite_span"]:
-        three = dict(conf["three_d"], mass_ratios=_with_own(conf["three_d"]["mass_ratios"], own_m),
-                     aspect_ratio=float(nd["aspect_ratio"]), own_mass_ratio=own_m)
-        specs.append(StageSpec("flag_thresholds_3d", "flag_thresholds", three,
-                               (0.6 if quick else 3.0) * len(three["mass_ratios"]),
-                               f"bare flag: U*_c(M*), H* = {nd['aspect_ratio']:g}"))
-    lco = conf["lco"]
-    specs.append(StageSpec("flag_lco", "flag_lco", dict(lco),
-                           0.02 * lco["chordwise"] * lco["duration_tau"]
-                           * (2 * len(lco["speed_ratios"]) - 1),
-                           f"bare flag: 2D LCO up and down, M* = {lco['mass_ratio']:g}"))
-    return specs
 
 
 def _lattice_label(spec: dict[str, Any]) -> str:

@@ -19,7 +19,7 @@ and the sections and figures that need it say that it did not run.
 
 When the case is a bare flag (no rigid support: ``support.length = 0``,
 :func:`flagflutter.report.flag_stages.is_bare_flag`) the plan gets the flag stages
-(:func:`~flagflutter.report.flag_stages.flag_specs`) and the page its "flag literature" section;
+(:func:`~flagflutter.report.stages.flag_specs`) and the page its "flag literature" section;
 ``flag=True`` / ``False`` forces it on or off.
 """
 
@@ -38,9 +38,9 @@ from typing import Any
 
 from flagflutter.case import Case, case_to_toml
 from flagflutter.report.cache import StageCache, StageOutput, jsonable, stage_key
-from flagflutter.report.flag_stages import flag_specs, is_bare_flag
+from flagflutter.report.flag_stages import is_bare_flag
 from flagflutter.report.reference import load_reference
-from flagflutter.report.stages import StageSpec, plan, run_stage_function
+from flagflutter.report.stages import StageSpec, flag_specs, plan, run_stage_function
 from flagflutter.version import __version__
 
 __all__ = ["ReproduceResult", "StageTiming", "reproduce"]

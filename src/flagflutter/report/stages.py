@@ -18,6 +18,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from flagflutter.case import Case
+from flagflutter.case.numbers import nondimensional
 from flagflutter.errors import InputError
 from flagflutter.report.cache import StageOutput
 from flagflutter.report.cubic_stages import (
@@ -27,7 +28,13 @@ from flagflutter.report.cubic_stages import (
     stage_lco_runaway,
     stage_lco_sweep,
 )
-from flagflutter.report.flag_stages import stage_flag_lco, stage_flag_thresholds
+from flagflutter.report.flag_stages import (
+    FLAG_FULL,
+    FLAG_QUICK,
+    own_list,
+    stage_flag_lco,
+    stage_flag_thresholds,
+)
 from flagflutter.report.large_amplitude_stage import VARIANTS as LA_VARIANTS
 from flagflutter.report.large_amplitude_stage import stage_large_amplitude
 from flagflutter.report.linear_stages import (
@@ -41,7 +48,7 @@ from flagflutter.report.linear_stages import (
 from flagflutter.report.reference import reference_value
 
 __all__ = ["LARGE_AMPLITUDE_FULL", "LARGE_AMPLITUDE_QUICK", "LARGE_AMPLITUDE_SPEEDS_DENSE",
-           "STAGES", "StageSpec",
+           "STAGES", "StageSpec", "flag_specs",
            "large_amplitude_specs", "plan", "run_stage_function"]
 
 
@@ -245,4 +252,33 @@ def plan(quick: bool = False,
                                 probe_duration=10.0 if not quick else 5.0),
                            5, "runaway with the inertia nonlinearity"))
     specs.extend(large_amplitude_specs(quick, large_amplitude))
+    return specs
+
+
+def flag_specs(case: Case, quick: bool = False) -> list[StageSpec]:
+    """The stages of the flag section for ``case`` (the case's own M* and H* added).
+
+    Costs (for the order in which the report starts its stages, longest first) on the scale of
+    :func:`~flagflutter.report.stages.plan`'s: about one unit per 20 s measured at load 5 on 2
+    cores."""
+    conf = FLAG_QUICK if quick else FLAG_FULL
+    nd = nondimensional(case)
+    own_m = float(nd["mass_ratio"])
+    specs = []
+    two = dict(conf["two_d"], mass_ratios=own_list(conf["two_d"]["mass_ratios"], own_m),
+               aspect_ratio=None, own_mass_ratio=own_m)
+    specs.append(StageSpec("flag_thresholds_2d", "flag_thresholds", two,
+                           (0.6 if quick else 3.0) * len(two["mass_ratios"]),
+                           "bare flag: U*_c(M*), infinite span"))
+    if not nd["infinite_span"]:
+        three = dict(conf["three_d"], mass_ratios=own_list(conf["three_d"]["mass_ratios"], own_m),
+                     aspect_ratio=float(nd["aspect_ratio"]), own_mass_ratio=own_m)
+        specs.append(StageSpec("flag_thresholds_3d", "flag_thresholds", three,
+                               (0.6 if quick else 3.0) * len(three["mass_ratios"]),
+                               f"bare flag: U*_c(M*), H* = {nd['aspect_ratio']:g}"))
+    lco = conf["lco"]
+    specs.append(StageSpec("flag_lco", "flag_lco", dict(lco),
+                           0.02 * lco["chordwise"] * lco["duration_tau"]
+                           * (2 * len(lco["speed_ratios"]) - 1),
+                           f"bare flag: 2D LCO up and down, M* = {lco['mass_ratio']:g}"))
     return specs
