@@ -124,24 +124,36 @@ def lco_conclusion(nums: Mapping[str, Any]) -> str:
         return str(nums.get(p + "conclusion") or "The 2D limit-cycle stage did not run.")
     verdicts = dict(zip(_get(nums, p + "compared_ustar"), _get(nums, p + "verdicts"),
                         strict=False))
-    hyst = [u for u, v in verdicts.items() if v in ("hysteresis", "differ")]
-    agree = [u for u, v in verdicts.items() if v == "agree"]
-    undecided = [u for u, v in verdicts.items() if v == "undecided"]
-    osc = [u for u, a, o in zip(_get(nums, p + "up_ustar"), _get(nums, p + "up_rms"),
-                                _get(nums, p + "up_outcome"), strict=False)
-           if a is not None and a >= (nums.get(p + "seed") or 0.0) and o != "diverged"]
+    by = {v: [u for u, x in verdicts.items() if x == v]
+          for v in ("hysteresis", "differ", "agree", "decay", "undecided")}
+    seed = nums.get(p + "seed") or 0.0
+    up = list(zip(_get(nums, p + "up_ustar"), _get(nums, p + "up_rms"),
+                  _get(nums, p + "up_outcome"), _get(nums, p + "up_growth_per_tau"),
+                  strict=False))
+    osc = [u for u, a, o, _g in up if a is not None and a >= seed and o != "diverged"]
     s = (f"Linear onset of this lattice U*_c = {uc:.3f}. Up-sweep oscillating at U* = "
-         f"{_fmt_list(osc) if osc else 'none'}. ")
-    if hyst:
-        s += f"Up and down differ (hysteresis) at U* = {_fmt_list(hyst)}."
-    elif agree:
-        s += (f"Up and down agree at U* = {_fmt_list(agree)}: no hysteresis where both "
-              "settled.")
-    else:
-        s += "No speed where both legs settled: hysteresis not decided."
-    if undecided:
-        s += f" Undecided (a run not settled) at U* = {_fmt_list(undecided)}."
-    return s
+         f"{_fmt_list(osc) if osc else 'none'}")
+    if up:
+        u, a, o, g = up[-1]
+        state = ("settled on its cycle" if o == "lco" else
+                 f"still growing ({g:+.3g} / tau)" if g is not None and g > 0 else
+                 f"not settled ({o})")
+        s += f"; the top speed's run (U* = {u:.4g}) ended {state}"
+    s += ". "
+    if by["hysteresis"] or by["differ"]:
+        both = _fmt_list(by["hysteresis"] + by["differ"])
+        s += f"Up and down differ (hysteresis) at U* = {both}. "
+    if by["agree"]:
+        s += (f"Up and down agree at U* = {_fmt_list(by['agree'])}: no hysteresis where both "
+              "settled. ")
+    if by["decay"]:
+        s += (f"Both legs decay at U* = {_fmt_list(by['decay'])}: the oscillation brought down "
+              "from above does not persist there (no hysteresis at that speed). ")
+    if not any(by[v] for v in ("hysteresis", "differ", "agree", "decay")):
+        s += "No speed where both legs settled or both decay: hysteresis not decided. "
+    if by["undecided"]:
+        s += f"Undecided (a run not settled) at U* = {_fmt_list(by['undecided'])}."
+    return s.strip()
 
 
 def flag_summary(nums: Mapping[str, Any]) -> dict[str, Any]:
