@@ -42,9 +42,10 @@ __all__ = ["BRANCH_JUMP", "FLAG_FULL", "FLAG_QUICK", "flag_case", "is_bare_flag"
 BRANCH_JUMP = 1.3
 """A new critical branch where omega*_c rises by more than this factor from one M* to the next
 (``scripts/flag_thresholds.py``: along a branch it rises by at most 1.19 per factor 1.49 in M*,
-at a switch by 1.38 or more). Applied only when neighbouring M* are at most
+at a switch by 1.38 or more; the script applies the same rule to its 3D lists, a factor 2.33
+apart, where the switches are jumps by 2 or more). Applied only when neighbouring M* are at most
 :data:`BRANCH_MAX_STEP` apart; otherwise no branch number is given."""
-BRANCH_MAX_STEP = 1.6
+BRANCH_MAX_STEP = 2.4
 
 _MASS_RATIOS_FULL = [float(m) for m in np.geomspace(0.01, 20.0, 19)]
 FLAG_FULL: dict[str, Any] = dict(

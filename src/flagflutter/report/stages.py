@@ -259,8 +259,7 @@ def flag_specs(case: Case, quick: bool = False) -> list[StageSpec]:
     """The stages of the flag section for ``case`` (the case's own M* and H* added).
 
     Costs (for the order in which the report starts its stages, longest first) on the scale of
-    :func:`~flagflutter.report.stages.plan`'s: about one unit per 20 s measured at load 5 on 2
-    cores."""
+    :func:`plan`'s; measured CPU time of the full run's: 125 s (2D), 34 s (3D), 231 s (LCO)."""
     conf = FLAG_QUICK if quick else FLAG_FULL
     nd = nondimensional(case)
     own_m = float(nd["mass_ratio"])
@@ -278,7 +277,7 @@ def flag_specs(case: Case, quick: bool = False) -> list[StageSpec]:
                                f"bare flag: U*_c(M*), H* = {nd['aspect_ratio']:g}"))
     lco = conf["lco"]
     specs.append(StageSpec("flag_lco", "flag_lco", dict(lco),
-                           0.02 * lco["chordwise"] * lco["duration_tau"]
+                           0.1 * lco["chordwise"] * lco["duration_tau"]
                            * (2 * len(lco["speed_ratios"]) - 1),
                            f"bare flag: 2D LCO up and down, M* = {lco['mass_ratio']:g}"))
     return specs
