@@ -16,7 +16,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from matplotlib.ticker import NullFormatter, ScalarFormatter
+from matplotlib.ticker import LogLocator, NullFormatter, ScalarFormatter
 
 from flagflutter.report.figure_tools import new_figure, save_figure
 
@@ -68,6 +68,7 @@ def fig_flag_thresholds(data: dict[str, Any], nums: dict[str, Any], refs: dict[s
                       rotation=90, va="top", ha="right", fontsize=8)
     ax_u.set_xscale("log")
     ax_u.set_yscale("log")
+    ax_u.yaxis.set_major_locator(LogLocator(subs=(1.0, 2.0, 5.0)))
     ax_u.yaxis.set_major_formatter(ScalarFormatter())
     ax_u.yaxis.set_minor_formatter(NullFormatter())
     ax_u.set_ylabel("critical reduced velocity U*_c (nondimensional)")
