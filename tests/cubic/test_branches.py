@@ -128,6 +128,27 @@ def test_tracked_multipliers_equal_dense_hill_on_the_rom(paper):
         assert a.max_multiplier == pytest.approx(b.max_multiplier, abs=1e-5)
 
 
+def test_unresolved_hill_multipliers_leave_stability_unknown_with_a_note(paper, monkeypatch):
+    """Where the dense Hill problem cannot tell the exponents' copies apart (seen on the bare
+    flag's ROM: every eigenvector centred on an edge harmonic), the branch is still returned:
+    those points' stability is None, and a note says where and what to use instead (it used to
+    raise ValueError from inside numpy)."""
+    import flagflutter.cubic.branches as branches
+    from flagflutter.cubic.floquet import HillError
+
+    case, model, flutter = paper
+
+    def fail(*args, **kwargs):
+        raise HillError("copies not separated")
+
+    monkeypatch.setattr(branches, "hill_multipliers", fail)
+    res = run_branches(case, aero="rom", nonlinearity="full", harmonics=3, model=model,
+                       flutter=flutter, max_points=4, hill="dense")
+    assert res.points and all(p.stable is None and p.max_multiplier is None for p in res.points)
+    assert any(f"stability unknown at {len(res.points)} of {len(res.points)} points" in note
+               for note in res.notes)
+
+
 def test_bad_input_names_the_field(paper):
     case, model, flutter = paper
     with pytest.raises(InputError, match="harmonics"):

@@ -83,3 +83,5 @@ def reproduce(
     err.print(f"report: {result.index}")
     if as_json:
         print_json(result.to_dict())
+    if result.stages_failed:  # the report is written, but a script must see it is incomplete
+        raise typer.Exit(1)

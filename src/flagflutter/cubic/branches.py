@@ -36,7 +36,7 @@ from numpy.typing import NDArray
 
 from flagflutter.case import Case
 from flagflutter.cubic.continuation import AugmentedProblem, augmented_newton, continue_branch
-from flagflutter.cubic.floquet import MultiplierTracker, hill_multipliers
+from flagflutter.cubic.floquet import HillError, MultiplierTracker, hill_multipliers
 from flagflutter.cubic.harmonic_balance import HarmonicBalance, tip_rms
 from flagflutter.cubic.hopf import HopfNormalForm, hopf_normal_form
 from flagflutter.errors import InputError
@@ -361,6 +361,8 @@ def run_branches(
     method = ("tracked" if aero == "full" else "dense") if hill == "auto" else hill
     tracker = MultiplierTracker(hb, nf, flutter, system_at, tip) if method == "tracked" else None
 
+    unresolved: list[float] = []  # speeds whose multipliers Hill's method could not resolve
+
     def make_point(y: Array) -> BranchPoint:
         c, om, u = prob.split(y)
         peak, slope = _shape_stats(model, c, hb.basis)
@@ -369,13 +371,18 @@ def run_branches(
             ssys = system_at(u)
             if tracker is None:  # state-space system: every multiplier, dense Hill
                 ssys = model.full(u) if aero == "full" else ssys
-                rho, _, triv = hill_multipliers(hb, c, om, ssys)
-                others = np.delete(np.abs(rho), triv)
-                max_mult = float(others.max()) if others.size else 0.0
-                err = float(abs(rho[triv] - 1.0))
+                try:
+                    rho, _, triv = hill_multipliers(hb, c, om, ssys)
+                except HillError:
+                    unresolved.append(float(u))
+                    rho = None
+                if rho is not None:
+                    others = np.delete(np.abs(rho), triv)
+                    max_mult = float(others.max()) if others.size else 0.0
+                    err = float(abs(rho[triv] - 1.0))
             else:
                 max_mult, err = tracker.update(c, om, ssys)
-            stable = bool(max_mult < 1.0)
+            stable = None if max_mult is None else bool(max_mult < 1.0)
         return BranchPoint(
             speed_m_s=float(u), frequency_hz=float(om / (2 * math.pi)),
             rms_tip_w_over_l=tip_rms(c[n:], tip), peak_tip_w_over_l=peak, max_slope=slope,
@@ -387,6 +394,11 @@ def run_branches(
         prob, pts_y[0], pts_y[1], wv, make_point, step=step, step_max=step_max, tol=tol,
         max_points=max_points, speed_min=speed_min, speed_max=speed_max,
         amplitude_max=amplitude_max, progress=progress)
+    if unresolved:
+        notes.append(f"stability unknown at {len(unresolved)} of {len(points)} points "
+                     f"({min(unresolved):.3f}-{max(unresolved):.3f} m/s): Hill's method on "
+                     f"this state-space system could not separate the exponents' copies "
+                     f"(hill='tracked', the default with aero='full', follows them instead)")
     stab = [p.stable for p in points if p.stable is not None]
     if stability and len(stab) > 2:
         flips = sum(1 for a, b in zip(stab, stab[1:], strict=False) if a != b)

@@ -37,6 +37,7 @@ from flagflutter.linear.flutter import FlutterResult
 __all__ = [
     "MultiplierTracker",
     "amplitude_multiplier",
+    "HillError",
     "hill_multipliers",
     "hill_vector_of_orbit",
     "refine_multiplier",
@@ -45,6 +46,10 @@ __all__ = [
 
 Array = NDArray[np.float64]
 CArray = NDArray[np.complex128]
+
+
+class HillError(ArithmeticError):
+    """Hill's method could not resolve the Floquet multipliers of a limit cycle."""
 
 
 def hill_multipliers(
@@ -106,6 +111,9 @@ def hill_multipliers(
     w = np.sum(np.abs(vs) ** 2, axis=1)
     centre = (orders @ w) / np.sum(w, axis=0)
     keep = (centre > -0.5) & (centre <= 0.5)
+    if not np.any(keep):  # the copies could not be told apart (seen: the bare flag's ROM)
+        raise HillError("no Floquet exponent's eigenvector is centred on harmonic 0: Hill's "
+                        "method could not separate the copies of the exponents")
     mu, vs = mu[keep], vs[:, :, keep]
     sigma = np.log(mu.astype(complex)) / dt
     period = 2.0 * math.pi / omega

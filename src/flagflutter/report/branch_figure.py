@@ -29,13 +29,17 @@ COLORS = {"full": "C0", "stiffness": "C1", "inertia": "C3"}
 LABELS = {"full": "stiffness + inertia", "stiffness": "stiffness only", "inertia": "inertia only"}
 
 
-def _segments(speed, value, stable) -> Iterable[tuple[np.ndarray, np.ndarray, bool]]:
-    """Runs of equal stability (each run shares its end point with the next)."""
+STYLES = {1: "-", 0: "--", -1: ":"}
+"""Line style by stability: stable, unstable, unknown (not computed or not resolved)."""
+
+
+def _segments(speed, value, stable) -> Iterable[tuple[np.ndarray, np.ndarray, int]]:
+    """Runs of equal stability, 1 / 0 / -1 (each run shares its end point with the next)."""
     start = 0
     for k in range(1, len(speed) + 1):
         if k == len(speed) or stable[k] != stable[start]:
             stop = min(k + 1, len(speed))
-            yield speed[start:stop], value[start:stop], bool(stable[start])
+            yield speed[start:stop], value[start:stop], int(stable[start])
             start = k
 
 
@@ -63,14 +67,14 @@ def draw_branches(axes: Sequence, branches: Sequence[dict], *, marches: Sequence
         a = np.asarray(br["rms_tip_w_over_l"])
         f = np.asarray(br["frequency_hz"])
         st = np.asarray(br["stable"], dtype=float)
-        st = np.where(np.isnan(st), 1.0, st) > 0.5
+        st = np.where(np.isnan(st), -1, (st > 0.5).astype(int))
         first = True
         for ss, aa, stab in _segments(u, a, st):
-            ax_a.plot(ss, aa, "-" if stab else "--", color=color, lw=1.6,
+            ax_a.plot(ss, aa, STYLES[stab], color=color, lw=1.6,
                       label=br["label"] if first else None)
             first = False
         for ss, ff, stab in _segments(u, f, st):
-            ax_f.plot(ss, ff, "-" if stab else "--", color=color, lw=1.6)
+            ax_f.plot(ss, ff, STYLES[stab], color=color, lw=1.6)
         slope = np.asarray(br.get("max_slope", np.zeros_like(u)))
         beyond = np.nonzero(slope > CREDIBLE_SLOPE_RAD)[0]
         if beyond.size:
@@ -109,7 +113,8 @@ def save_branch_figure(path: Path, branches: Sequence[dict], *, marches: Sequenc
     draw_branches(axes, branches, marches=marches, experiment=experiment)
     fig.legend(fontsize=7, loc="outside lower center", ncols=3)
     fig.suptitle(title or "limit-cycle branches (harmonic balance): solid stable, dashed "
-                 f"unstable, | max slope > {CREDIBLE_SLOPE_RAD} rad", fontsize=10)
+                 f"unstable, dotted unknown, | max slope > {CREDIBLE_SLOPE_RAD} rad",
+                 fontsize=10)
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=110)

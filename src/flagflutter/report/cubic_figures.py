@@ -383,7 +383,8 @@ def fig_branches(data, nums, refs, out):
            "lowest_large_speed_m_s": ref_value(refs, "experiment_large_lco_lowest_speed_m_s"),
            "small_lco_speeds_m_s": ref_value(refs, "experiment_small_lco_speeds_m_s") or []}
     draw_branches(axes[0], branches, marches=marches, experiment=exp)
-    fig.suptitle(f"LCO branches by harmonic balance: solid stable, dashed unstable, | plate "
+    fig.suptitle(f"LCO branches by harmonic balance: solid stable, dashed unstable, dotted "
+                 f"unknown, | plate "
                  f"slope > {CREDIBLE_SLOPE_RAD} rad (the cubic model no longer credible)",
                  fontsize=10)
     fig.legend(fontsize=7, loc="outside lower center", ncols=3)

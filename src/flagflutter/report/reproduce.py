@@ -261,7 +261,8 @@ def reproduce(
     (out / "case.toml").write_text(case_toml, "utf-8")
     refs = load_reference()
     run_info = {"version": __version__, "quick": bool(quick), "case_name": case.name,
-                "case_hash": stage_key("case", case_toml, {}, "")}
+                "case_hash": stage_key("case", case_toml, {}, ""),
+                "stages_failed": [s.id for s in specs if timings[s.id].error]}
     summary = write_summary(out / "summary.json", nums, refs, run_info)
     stage_info = [(s, _stored_meta(cache, s.id, keys[s.id])) for s in specs]
     timings["page"] = StageTiming("page", "data files, summary and page",
