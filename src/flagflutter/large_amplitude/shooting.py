@@ -43,8 +43,9 @@ import numpy as np
 import scipy.sparse.linalg as spla
 from numpy.typing import NDArray
 
-__all__ = ["FlowMap", "PeriodicOrbit", "ShootingError", "floquet_multipliers",
-           "shift_preconditioner", "shoot"]
+__all__ = ["FlowMap", "PeriodicOrbit", "ShootingError", "dense_monodromy",
+           "floquet_multipliers", "multipliers_of", "shift_preconditioner", "shoot",
+           "shoot_dense"]
 
 Array = NDArray[np.float64]
 FlowMap = Callable[[Array, float, int], Array]
@@ -228,6 +229,137 @@ def shoot(
                          converged=history[-1] <= tol, history=history,
                          flow_evaluations=count[0], wall_s=time.perf_counter() - t_start,
                          info={"krylov_products": krylov_total, "newton_steps": len(history) - 1})
+
+
+def dense_monodromy(flow: FlowMap, x: Array, period: float, steps: int, *, scale: Array,
+                    fd_step: float = 1e-6, zero: Array | None = None,
+                    base: Array | None = None) -> tuple[Array, Array, Array]:
+    """The monodromy matrix dP_T/dx at x in x / scale, column by column (forward differences,
+    one march over a period each), and the column dP_T/dT T / scale.
+
+    Parameters
+    ----------
+    zero : ndarray of bool, optional
+        Components the march does not read: their columns are zero and are not marched.
+    base : ndarray, optional
+        P_T(x), if known (saves one march).
+
+    Returns
+    -------
+    (M, dP/dT T / s, P_T(x))
+    """
+    s = np.asarray(scale, dtype=float)
+    p0 = flow(x, period, steps) if base is None else base
+    m = np.zeros((x.size, x.size))
+    skip = np.zeros(x.size, bool) if zero is None else np.asarray(zero, bool)
+    for j in np.flatnonzero(~skip):
+        xp = np.array(x, dtype=float)
+        xp[j] += fd_step * s[j]
+        m[:, j] = (flow(xp, period, steps) - p0) / s / fd_step
+    col_t = (flow(x, period * (1.0 + fd_step), steps) - p0) / s / fd_step
+    return m, col_t, p0
+
+
+def multipliers_of(monodromy: Array, k: int | None = None) -> dict:
+    """Floquet multipliers from a dense monodromy matrix: all (or the ``k`` largest in
+    modulus), ``nearest_to_one`` (the phase multiplier and its distance from 1), ``stable``
+    (all others inside the unit circle)."""
+    vals = np.linalg.eigvals(monodromy)
+    vals = vals[np.argsort(-np.abs(vals))]
+    i1 = int(np.argmin(np.abs(vals - 1.0)))
+    others = np.delete(vals, i1)
+    out = vals if k is None else vals[:k]
+    return {"multipliers": out, "moduli": np.abs(out),
+            "nearest_to_one": (complex(vals[i1]), float(abs(vals[i1] - 1.0))),
+            "stable": bool(np.all(np.abs(others) < 1.0))}
+
+
+def shoot_dense(
+    flow: FlowMap,
+    x0: Array,
+    period0: float,
+    steps: int,
+    *,
+    scale: Array,
+    phase_index: int,
+    tol: float = 1e-8,
+    max_newton: int = 8,
+    fd_step: float = 1e-6,
+    zero: Array | None = None,
+    refresh: float = 0.1,
+    progress: Callable[[str], None] | None = None,
+) -> PeriodicOrbit:
+    """Solve P_T(x) = x, x[phase_index] held, by Newton with a dense difference Jacobian.
+
+    For a march whose monodromy map GMRES cannot resolve within its products' accuracy (the
+    3D lattice: a few large columns and a residual stalled, see periodic3d), the Jacobian
+    column by column (one march over a period each, the ``zero`` columns skipped), reused
+    (chord Newton) while the residual falls by more than 1 / ``refresh`` a step and rebuilt
+    otherwise. The last Jacobian is returned in ``info["monodromy"]`` (at ``info["jacobian_x"]``,
+    in x / scale) for the multipliers.
+
+    Parameters
+    ----------
+    As :func:`shoot`; ``zero`` as :func:`dense_monodromy`; ``refresh`` the contraction a
+    reused Jacobian must reach.
+
+    Returns
+    -------
+    PeriodicOrbit
+    """
+    t_start = time.perf_counter()
+    s = np.asarray(scale, dtype=float)
+    x = np.array(x0, dtype=float)
+    if s.shape != x.shape or not np.all(s > 0):
+        raise ValueError("scale: must be > 0 with the state's shape")
+    free = np.ones(x.size, dtype=bool)
+    free[phase_index] = False
+    count = [0]
+
+    def counted(z: Array, period: float, n: int) -> Array:
+        count[0] += 1
+        return flow(z, period, n)
+
+    period = float(period0)
+    px = counted(x, period, steps)
+    f = (px - x) / s
+    history = [float(np.max(np.abs(f)))]
+    if progress is not None:
+        progress(f"newton 0: residual {history[0]:.3e}, T {period:.8g}")
+    jac = None
+    jac_x = x
+    monodromy = None
+    builds = 0
+    for it in range(max_newton):
+        if history[-1] <= tol:
+            break
+        if jac is None:
+            monodromy, col_t, _ = dense_monodromy(counted, x, period, steps, scale=s,
+                                                  fd_step=fd_step, zero=zero, base=px)
+            jac = np.column_stack([(monodromy - np.eye(x.size))[:, free], col_t])
+            jac_x, builds = x.copy(), builds + 1
+        dy = np.linalg.solve(jac, -f)
+        x_new = x.copy()
+        x_new[free] += dy[:-1] * s[free]
+        period_new = period * (1.0 + dy[-1])
+        px_new = counted(x_new, period_new, steps)
+        f_new = (px_new - x_new) / s
+        res = float(np.max(np.abs(f_new)))
+        if res > refresh * history[-1]:
+            jac = None  # too slow a contraction: a fresh Jacobian next step
+        if res >= history[-1] and builds and np.allclose(jac_x, x):
+            raise ShootingError(f"Newton step {it + 1}: no decrease with a fresh Jacobian")
+        if res < history[-1]:
+            x, period, px, f = x_new, period_new, px_new, f_new
+        history.append(min(res, history[-1]))
+        if progress is not None:
+            progress(f"newton {it + 1}: residual {res:.3e}, T {period:.8g}, "
+                     f"flow evaluations {count[0]}, jacobians {builds}")
+    return PeriodicOrbit(x=x, period=period, steps=steps, residual=history[-1],
+                         converged=history[-1] <= tol, history=history,
+                         flow_evaluations=count[0], wall_s=time.perf_counter() - t_start,
+                         info={"newton_steps": len(history) - 1, "jacobians": builds,
+                               "monodromy": monodromy, "jacobian_x": jac_x / s})
 
 
 def shift_preconditioner(blocks: list[slice], shift: int) -> Callable[[Array], Array]:
