@@ -11,6 +11,7 @@ compared on the same discretisation. Writes docs/data/large_amplitude_orbits3d.j
 
     nice python scripts/large_amplitude_orbits3d.py --speeds 29 30 32
     nice python scripts/large_amplitude_orbits3d.py --lattice 60x5 --k 6 --speeds 30 \\
+        --start docs/data/large_amplitude_time_step.json --multipliers newton \\
         --out docs/data/large_amplitude_orbits3d_60x5.json --no-flutter
 """
 
@@ -73,16 +74,17 @@ def main() -> None:
     ap.add_argument("--periods", type=int, default=30, help="march periods compared")
     ap.add_argument("--coupling-tol", type=float, default=1e-11)
     ap.add_argument("--no-flutter", action="store_true")
+    ap.add_argument("--multipliers", default="orbit", choices=["orbit", "newton", "none"])
+    ap.add_argument("--start", default="docs/data/large_amplitude_time_step_20x3.json")
     ap.add_argument("--out", type=Path, default=ROOT / "docs/data/large_amplitude_orbits3d.json")
     args = ap.parse_args()
     case = _case(args.lattice)
-    start = json.loads((ROOT / "docs/data/large_amplitude_time_step_20x3.json").read_text())
-    start = start["start"]
+    start = json.loads((ROOT / args.start).read_text())["start"]
     out: dict = {"meta": {"case": f"Case() with lattice {args.lattice}, wake_rows = chordwise",
                           "time_step_ratio": args.k, "coupling_tol": args.coupling_tol,
                           "settle_s": args.settle, "march_s": args.march,
                           "periods_compared": args.periods,
-                          "start": "docs/data/large_amplitude_time_step_20x3.json start"},
+                          "start": f"{args.start} start", "multipliers": args.multipliers},
                  "results": []}
     if not args.no_flutter:
         t0 = time.perf_counter()
@@ -98,6 +100,7 @@ def main() -> None:
         print(f"{u} m/s settle: {st0}", flush=True)
         orb = periodic_orbit_3d(case, u, settle["state"], st0["period_s"],
                                 time_step_ratio=args.k, coupling_tol=args.coupling_tol,
+                                multipliers=args.multipliers,
                                 progress=lambda s: print("  ", s, flush=True))
         d = orb.to_dict()
         print(f"{u} m/s orbit: {d}", flush=True)
@@ -105,7 +108,8 @@ def main() -> None:
         indep = wake_independence(base.with_dt(dt), orb.x, orb.period_s, orb.steps)
         long = _march(base.with_dt(dt), start, args.march)
         stat = _stats(long, args.periods)
-        d["multipliers_modulus"] = [float(abs(m)) for m in orb.multipliers]
+        d["multipliers_modulus"] = (None if orb.multipliers is None
+                                    else [float(abs(m)) for m in orb.multipliers])
         d["x"] = orb.x.tolist()  # the packed state at t = 0 (Stepper3D.pack)
         res = {
             "speed_m_s": u, "orbit": d, "station_dependence": indep,

@@ -219,13 +219,14 @@ class Orbit3D:
         mult = None if self.multipliers is None else [
             [float(m.real), float(m.imag)] for m in self.multipliers]
         near = None if self.floquet is None else self.floquet["nearest_to_one"][1]
+        at = None if self.floquet is None else self.floquet["at"]
         return {"speed_m_s": self.speed_m_s, "period_s": self.period_s,
                 "frequency_hz": self.frequency_hz, "steps_per_period": self.steps,
                 "dt_s": self.period_s / self.steps,
                 "rms_tip_w_over_l": self.rms_tip_w_over_l,
                 "peak_tip_w_over_l": self.peak_tip_w_over_l, "residual": self.residual,
                 "converged": self.converged, "multipliers": mult, "stable": self.stable,
-                "phase_multiplier_distance": near, **self.info}
+                "phase_multiplier_distance": near, "multipliers_at": at, **self.info}
 
 
 @one_blas_thread
@@ -241,7 +242,7 @@ def periodic_orbit_3d(
     tol: float = 1e-8,
     fd_step: float = 1e-6,
     max_newton: int = 8,
-    multipliers: bool = True,
+    multipliers: str = "orbit",
     progress: Callable[[str], None] | None = None,
     **stepper_options,
 ) -> Orbit3D:
@@ -268,9 +269,10 @@ def periodic_orbit_3d(
     fd_step : float
         Difference step, scaled.
     max_newton : int
-    multipliers : bool
-        The Floquet multipliers from the monodromy matrix at the orbit (one more march a
-        column).
+    multipliers : {"orbit", "newton", "none"}
+        The Floquet multipliers from the monodromy matrix rebuilt at the orbit (one more march
+        a column), from the last Newton Jacobian's (at the iterate where it was built: no
+        marches, an error of the order of that iterate's residual), or none.
     progress : callable, optional
     **stepper_options
         Passed to :class:`Stepper3D` (``aerodynamics``, ``structure``, ``interface``, ...).
@@ -283,6 +285,9 @@ def periodic_orbit_3d(
     load0 = os.getloadavg()[0]
     if not (np.isfinite(period) and period > 0):
         raise InputError(f"period: must be > 0 s (got {period!r})")
+    if multipliers not in ("orbit", "newton", "none"):
+        raise InputError("multipliers: must be one of 'orbit', 'newton', 'none' "
+                         f"(got {multipliers!r})")
     stepper = Stepper3D(case, speed, time_step_ratio=time_step_ratio, tol=coupling_tol,
                         **stepper_options)
     n_steps = int(steps) if steps is not None else max(4, int(round(period / stepper.dt)))
@@ -306,7 +311,11 @@ def periodic_orbit_3d(
                              n_steps)
     w = w[:-1]
     flo = None
-    if multipliers:
+    if multipliers == "newton":
+        flo = multipliers_of(orbit.info["monodromy"], k=8)
+        flo.update(flow_evaluations=0, wall_s=0.0, monodromy=orbit.info["monodromy"],
+                   at="last Newton Jacobian")
+    elif multipliers == "orbit":
         t1 = time.perf_counter()
         before = counter.get("marches", 0)
         mono, _, _ = dense_monodromy(flow, orbit.x, orbit.period, n_steps, scale=scale,
@@ -315,6 +324,7 @@ def periodic_orbit_3d(
         flo["flow_evaluations"] = counter.get("marches", 0) - before
         flo["wall_s"] = time.perf_counter() - t1
         flo["monodromy"] = mono
+        flo["at"] = "orbit"
     wall = time.perf_counter() - t0
     info = {"newton_history": orbit.history, "newton_steps": orbit.info["newton_steps"],
             "jacobians": orbit.info["jacobians"],
