@@ -13,12 +13,13 @@ speed from a state near it, with its Floquet multipliers.
 body's stations (it takes them from the plate). So the period map does not depend on the body's
 stations at all (zero Jacobian columns), and on the wake's initial stations only through the
 velocities they induce during the first W / k steps, before they are shed off the end: a small
-dependence (measured, 20 x 3 lattice at 30 m/s, a random perturbation of 1e-3 of their scale:
-an end state changed by 6.7e-7 against 0.13 for the same perturbation of the other
-components; :func:`wake_independence`). The wake's strengths are remembered: each row, on
-reaching the last, semi-infinite one, is folded into it by the relaxation
-G <- G_prev + alpha (G - G_prev), whose memory is alpha^(N k) (0.53 a period there; holding the
-other rows fixed stalled a reduced Newton at a residual of 5.7e-5).
+dependence (measured at the 20 x 3 lattice's 30 m/s orbit, a random perturbation of 1e-3 of
+their scale: the end state changed by 1.0e-5 against 0.13 for the same perturbation of the
+other components, and by 0 exactly for the body's stations; :func:`wake_independence`).
+The wake's strengths are remembered: each row, on reaching the last, semi-infinite one, is
+folded into it by the relaxation G <- G_prev + alpha (G - G_prev), whose memory is
+alpha^(N k) (0.53 a period there; holding the other rows fixed stalled a reduced Newton at a
+residual of 5.7e-5).
 
 **Newton with a dense Jacobian.** The monodromy matrix is of low rank and far from normal
 (measured, 20 x 3 lattice at 30 m/s: 8 singular values above 1e-5, the largest 533, the next
@@ -34,8 +35,8 @@ spectrum; the multiplier nearest 1 (the flow direction) is the check.
 **Determinism.** The coupling's memory (:class:`~flagflutter.large_amplitude.stepper3d.Coupling`:
 predictor history, carried Jacobian) changes only how fast a step converges to ``tol``; the
 flow map starts a fresh one from the state at every call, so the map is a function of x, and
-the coupling runs at a tight ``coupling_tol`` (1e-11 relative) so that the difference products
-(step 1e-5 in the scaled norm) are not noise.
+the coupling runs at a tight ``coupling_tol`` (1e-11 relative) so that the difference columns
+(step 1e-6 in the scaled norm) carry only ~1e-5 of noise.
 
 Phase condition: the first Ritz momentum p_1 at t = 0 held at its value at the march's step
 nearest to p_1 = 0 (upward crossing), as the 2D model holds adot_1.
