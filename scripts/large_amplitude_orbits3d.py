@@ -13,6 +13,8 @@ compared on the same discretisation. Writes docs/data/large_amplitude_orbits3d.j
     nice python scripts/large_amplitude_orbits3d.py --lattice 60x5 --k 6 --speeds 30 \\
         --start docs/data/large_amplitude_time_step.json --multipliers newton \\
         --out docs/data/large_amplitude_orbits3d_60x5.json --no-flutter
+    nice python scripts/large_amplitude_orbits3d.py --lattice 60x5 --k 6 \\
+        --out docs/data/large_amplitude_orbits3d_60x5.json --multipliers-at-orbit
 """
 
 from __future__ import annotations
@@ -30,10 +32,13 @@ import numpy as np  # noqa: E402
 from flagflutter.case import Case, case_with  # noqa: E402
 from flagflutter.large_amplitude.periodic2d import march_cycle_statistics  # noqa: E402
 from flagflutter.large_amplitude.periodic3d import (  # noqa: E402
+    flow_map_3d,
     march_tip_history,
     periodic_orbit_3d,
+    station_indices,
     wake_independence,
 )
+from flagflutter.large_amplitude.shooting import dense_monodromy, multipliers_of  # noqa: E402
 from flagflutter.large_amplitude.stepper3d import Stepper3D  # noqa: E402
 from flagflutter.linear.flutter import run_flutter  # noqa: E402
 
@@ -62,6 +67,32 @@ def _stats(run: dict, periods: int) -> dict:
     out["rms_last_half_of_periods"] = half["rms_tip_w_over_l"]
     out["frequency_last_half_of_periods_hz"] = half["frequency_hz"]
     return out
+
+
+def _refine(case: Case, args: argparse.Namespace) -> None:
+    """The Floquet multipliers from the monodromy matrix at each stored orbit."""
+    doc = json.loads(args.out.read_text())
+    for res in doc["results"]:
+        o = res["orbit"]
+        st = Stepper3D(case, res["speed_m_s"], time_step_ratio=args.k, tol=o["coupling_tol"])
+        counter: dict = {}
+        flow = flow_map_3d(st, counter)
+        _, body = station_indices(st)
+        skip = np.zeros(st.size, dtype=bool)
+        skip[body] = True
+        t0, load = time.perf_counter(), os.getloadavg()[0]
+        mono, _, _ = dense_monodromy(flow, np.array(o["x"]), o["period_s"],
+                                     o["steps_per_period"], scale=st.scale(), fd_step=1e-6,
+                                     zero=skip)
+        flo = multipliers_of(mono, k=8)
+        res["multipliers_at_orbit"] = {
+            "multipliers": [[float(m.real), float(m.imag)] for m in flo["multipliers"]],
+            "moduli": [float(v) for v in flo["moduli"]],
+            "phase_multiplier_distance": flo["nearest_to_one"][1], "stable": flo["stable"],
+            "marches": counter["marches"], "wall_s": time.perf_counter() - t0,
+            "load_average": [load, os.getloadavg()[0]]}
+        print(res["speed_m_s"], res["multipliers_at_orbit"], flush=True)
+        args.out.write_text(json.dumps(doc, indent=1, default=float) + "\n")
 
 
 def main() -> None:
