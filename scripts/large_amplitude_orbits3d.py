@@ -108,8 +108,14 @@ def main() -> None:
     ap.add_argument("--multipliers", default="orbit", choices=["orbit", "newton", "none"])
     ap.add_argument("--start", default="docs/data/large_amplitude_time_step_20x3.json")
     ap.add_argument("--out", type=Path, default=ROOT / "docs/data/large_amplitude_orbits3d.json")
+    ap.add_argument("--multipliers-at-orbit", action="store_true",
+                    help="only: the monodromy matrix at the orbits stored in --out (their "
+                         "multipliers found with --multipliers newton), added to the file")
     args = ap.parse_args()
     case = _case(args.lattice)
+    if args.multipliers_at_orbit:
+        _refine(case, args)
+        return
     start = json.loads((ROOT / args.start).read_text())["start"]
     out: dict = {"meta": {"case": f"Case() with lattice {args.lattice}, wake_rows = chordwise",
                           "time_step_ratio": args.k, "coupling_tol": args.coupling_tol,
