@@ -9,9 +9,9 @@ docs/data/large_amplitude_time_step[_20x3].json), is marched once for 0.02 s to 
 compiled kernels, then for ``--duration`` s (0.5 by default) with the wall clock and the
 process CPU clock. Two settings per lattice: the default (dt = dx / U, tol = 1e-8, every wake
 row) and the fast one whose limit cycle the convergence studies of
-docs/large_amplitude_speed.md bound (60 x 5: k = 6, tol = 1e-4, lumped_wake = 8, the
-corrections with frozen lattice operators; 20 x 3: k = 2, the rest the same: 40 steps a
-period there at k = 2). The 1-minute load average is
+docs/large_amplitude_speed.md bound (60 x 5: k = 3, tol = 1e-4, lumped_wake = 8, the
+corrections with frozen lattice operators; 20 x 3: k = 1, the rest the same: the cycle's
+amplitude is first order in dt, +0.17 % per k on 60 x 5 and +0.7 % per k on 20 x 3). The 1-minute load average is
 recorded before and after each run: on the 2-core machine, a load above 1 means the march
 shared its core. Results: docs/data/large_amplitude_speed_target.json.
 
@@ -34,8 +34,8 @@ from flagflutter.case import case_with, paper_case  # noqa: E402
 from flagflutter.large_amplitude.march3d import march_large_amplitude_3d  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
-FAST = {"60x5": {"time_step_ratio": 6, "tol": 1e-4, "lumped_wake": 8, "frozen_geometry": True},
-        "20x3": {"time_step_ratio": 2, "tol": 1e-4, "lumped_wake": 8, "frozen_geometry": True}}
+FAST = {"60x5": {"time_step_ratio": 3, "tol": 1e-4, "lumped_wake": 8, "frozen_geometry": True},
+        "20x3": {"time_step_ratio": 1, "tol": 1e-4, "lumped_wake": 8, "frozen_geometry": True}}
 VARIANTS = {"full": {}, "planar lattice": {"aerodynamics": "linear"},
             "linear plate": {"structure": "linear"}}
 

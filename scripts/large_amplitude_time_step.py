@@ -42,7 +42,8 @@ RUNS_TOLERANCE = [(6, 1e-6), (6, 1e-5), (6, 1e-4), (6, 3e-4), (4, 1e-4), (1, 1e-
 same start as the main file's runs (whose k = 1, tol = 1e-8 run is the reference)."""
 RUNS_LUMPING = [(6, 1e-4, 0), (6, 1e-4, 4), (6, 1e-4, 8), (6, 1e-4, 16), (6, 1e-4, 2)]
 """``--lumping``: the far wake lumped (``Wake3DOptions.lumped_beyond``; 0: none), same start."""
-RUNS_FROZEN = [(6, 1e-4, 8, 1), (6, 1e-6, 8, 1), (1, 1e-8, 0, 1), (6, 1e-4, 8, 0)]
+RUNS_FROZEN = [(6, 1e-4, 8, 1), (6, 1e-6, 8, 1), (1, 1e-8, 0, 1), (6, 1e-4, 8, 0),
+               (2, 1e-4, 8, 1), (3, 1e-4, 8, 1), (4, 1e-4, 8, 1)]
 """``--frozen``: the coupling's corrections with the step's first lattice operators
 (``frozen_geometry``, lever 19; the 4th field 1), same start; the last run without, at the
 fast setting, for the same-run cost ratio."""
@@ -50,12 +51,19 @@ fast setting, for the same-run cost ratio."""
 
 def cycles(t: np.ndarray, w: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Cycle by cycle between upward zero crossings of w - mean(w) (linear interpolation):
-    crossing times (c + 1,), and per cycle its peak-to-peak amplitude and r.m.s. (c,)."""
+    crossing times (c + 1,), and per cycle its peak-to-peak amplitude and r.m.s. (c,).
+
+    A cycle's r.m.s. is over its own samples, those after one crossing up to the sample
+    before the next (b - a of them). Until 2026-12-17 it took the samples a..b, one more, which
+    counted the phase of the crossing twice and biased the r.m.s. low by about 1 / (2 N), N
+    the steps a period: 0.2 % at dt = dx / U on the paper's lattice, 1.3 % at 6 dx / U --
+    a bias that changed with the time step and hid a first-order error of the scheme
+    (docs/large_amplitude_speed.md, "The r.m.s. of a cycle")."""
     y = w - np.mean(w)
     k = np.flatnonzero((y[:-1] < 0.0) & (y[1:] >= 0.0))
     tc = t[k] - y[k] * (t[k + 1] - t[k]) / (y[k + 1] - y[k])
     p2p = np.array([np.ptp(w[a:b + 1]) for a, b in zip(k[:-1], k[1:], strict=True)])
-    rms = np.array([np.std(w[a:b + 1]) for a, b in zip(k[:-1], k[1:], strict=True)])
+    rms = np.array([np.std(w[a + 1:b + 1]) for a, b in zip(k[:-1], k[1:], strict=True)])
     return tc, p2p, rms
 
 
