@@ -1,0 +1,631 @@
+"""Branches of periodic orbits of a time march, continued in flow speed (issue 15, item 2).
+
+Generic, like :mod:`flagflutter.large_amplitude.shooting`: the march enters only through its
+**flow family** ``flow(x, T, N, U)`` (the flat state after N steps of dt = T / N at flow speed
+U) and, for the Hopf point, its flat **fixed point** ``fixed_point(U, dt)`` (the plate flat,
+no circulation, the wake at rest; it depends on dt through the wake rows' spacing U dt).
+
+* :func:`hopf_point`: the fixed point's linearised **step map** (``flow(x, dt, 1, U)``, dense
+  central differences or Arnoldi) and the speed where its leading eigenvalue mu crosses
+  |mu| = 1 (Brent on ln|mu|). Two time-step conventions: ``dt_of_speed(U)`` (the march's own
+  step, e.g. dx / U, the one the linear discrete-time flutter analysis uses), or ``steps = N``
+  per period of the critical mode, dt = T / N with T = 2 pi dt / arg(mu) solved with it
+  (the start of a branch at fixed N).
+* :func:`continue_orbits`: orbits at fixed N (dt = T / N varies along the branch with T:
+  the map is smooth in (x, T, U); a fixed dt with N changing is not), parametrised by the
+  **amplitude** A = x_q - x*_q of one component at the phase section x_p = x*_p (for a plate:
+  the first Ritz coordinate where its velocity vanishes). A is monotonic through folds in U,
+  so U is an unknown like T: Newton-Krylov on (x, T, U) with the two conditions x_p, x_q held
+  (natural-parameter continuation in A, fold-capable in U). Predictor: the Lagrange
+  extrapolation in A through the last three points (the Hopf point, A = 0, x*, T_h, U_h,
+  counted first: U - U_h ~ A^2 is then followed from the start); on a failed point the step
+  in A is halved. Floquet multipliers at every ``floquet_every``-th point
+  (:func:`~flagflutter.large_amplitude.shooting.floquet_multipliers`); **folds** where
+  dU / dA changes sign (the extremum of a cubic through the four nearest points);
+  **criticality** from the first points, U - U_h = c2 A^2 + c4 A^4: supercritical if c2 > 0.
+
+The result, :class:`OrbitBranch`, is frozen; its ``to_dict()`` has the keys of the cubic
+model's branches (:class:`flagflutter.cubic.branches.BranchResult`): ``hopf_speed_m_s``,
+``hopf_frequency_hz``, ``criticality``, ``speed_coefficient_m_s``, ``fold_speeds_m_s``,
+``stop_reason``, ``branch`` [{``speed_m_s``, ``rms_tip_w_over_l``, ``frequency_hz``,
+``stable``, ...}], ``notes``.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+import scipy.optimize as so
+import scipy.sparse.linalg as spla
+from numpy.typing import NDArray
+
+from flagflutter.errors import InputError
+from flagflutter.large_amplitude.shooting import PeriodicOrbit, floquet_multipliers
+
+__all__ = ["FlowFamily", "HopfPoint", "OrbitBranch", "OrbitPoint", "continue_orbits",
+           "criticality_fit", "fold_speeds", "hopf_point", "step_eigenvalues"]
+
+Array = NDArray[np.float64]
+FlowFamily = Callable[[Array, float, int, float], Array]
+Hold = Callable[[Array], Array]
+
+
+def _identity(z: Array) -> Array:
+    return z
+
+
+def step_eigenvalues(flow: FlowFamily, x_star: Array, speed: float, dt: float, *,
+                     scale: Array, constrain: Hold | None = None,
+                     slaved: Sequence[int] = (), fd_step: float = 1e-6,
+                     method: str = "dense", k: int = 8) -> tuple[Array, Array, Array]:
+    """Eigenvalues of the step map x -> flow(x, dt, 1, U) linearised at its fixed point.
+
+    Central differences of ``fd_step`` (scaled units) about ``x_star``; the ``slaved``
+    components are neither directions nor rows (``constrain`` sets them, as in the shooting:
+    Kelvin's invariant, whose multiplier 1 is then not counted).
+
+    Returns
+    -------
+    (values, vectors, keep)
+        Eigenvalues (largest modulus first), eigenvectors as columns in x / scale on the
+        components ``keep`` (the non-slaved ones); ``method="dense"`` all of them, else the
+        ``k`` of largest modulus by ARPACK.
+    """
+    s = np.asarray(scale, float)
+    hold = constrain or _identity
+    keep = np.setdiff1d(np.arange(x_star.size), np.asarray(slaved, int))
+
+    def mv(v: Array) -> Array:
+        v = np.real(v)
+        nv = float(np.linalg.norm(v))
+        if nv == 0.0:
+            return np.zeros(keep.size)
+        eps = fd_step / nv
+        d = np.zeros(x_star.size)
+        d[keep] = eps * v * s[keep]
+        up = flow(hold(x_star + d), dt, 1, speed)
+        dn = flow(hold(x_star - d), dt, 1, speed)
+        return ((up - dn) / (2.0 * eps) / s)[keep]
+
+    if method == "dense":
+        jac = np.column_stack([mv(e) for e in np.eye(keep.size)])
+        vals, vecs = np.linalg.eig(jac)
+    elif method == "arnoldi":
+        op = spla.LinearOperator((keep.size, keep.size), matvec=mv, dtype=float)
+        vals, vecs = spla.eigs(op, k=k, which="LM", ncv=min(keep.size - 1, max(2 * k + 1, 20)))
+    else:
+        raise InputError(f"method: must be one of 'dense', 'arnoldi' (got {method!r})")
+    order = np.argsort(-np.abs(vals))
+    return vals[order], vecs[:, order], keep
+
+
+@dataclass(frozen=True)
+class HopfPoint:
+    """Where the fixed point's leading step-map eigenvalue crosses the unit circle.
+
+    Attributes
+    ----------
+    speed_m_s, frequency_hz : float
+        U_h and arg(mu) / (2 pi dt) there.
+    dt_s : float
+        The step there (dx / U_h, or T_h / N).
+    steps : int or None
+        N per period when dt = T / N, else None.
+    multiplier : complex
+        mu (|mu| = 1 to the root-finder's tolerance).
+    x_star : ndarray
+        The fixed point at (U_h, dt).
+    direction : ndarray
+        Re(v e^{i phi}) of the eigenvector in x units, phase phi such that its phase
+        component is 0, scaled to 1 in the amplitude component (0 if not given).
+    evaluations : list of (float, float)
+        (U, ln|mu|) of every linearisation made.
+    wall_s : float
+    """
+
+    speed_m_s: float
+    frequency_hz: float
+    dt_s: float
+    steps: int | None
+    multiplier: complex
+    x_star: Array = field(repr=False)
+    direction: Array = field(repr=False)
+    evaluations: list = field(default_factory=list)
+    wall_s: float = 0.0
+
+    def to_dict(self) -> dict:
+        return {"hopf_speed_m_s": self.speed_m_s, "hopf_frequency_hz": self.frequency_hz,
+                "dt_s": self.dt_s, "steps_per_period": self.steps,
+                "multiplier": [self.multiplier.real, self.multiplier.imag],
+                "evaluations": [list(e) for e in self.evaluations], "wall_s": self.wall_s}
+
+
+def _leading(vals: Array) -> int:
+    """Index of the largest-modulus eigenvalue with Im >= 0."""
+    cand = np.nonzero(vals.imag >= 0)[0]
+    return int(cand[np.argmax(np.abs(vals[cand]))])
+
+
+def hopf_point(flow: FlowFamily, fixed_point: Callable[[float, float], Array], *,
+               bracket: tuple[float, float], scale: Callable[[float], Array],
+               dt_of_speed: Callable[[float], float] | None = None, steps: int | None = None,
+               dt_guess: float | None = None, constrain: Hold | None = None,
+               slaved: Sequence[int] = (), phase_index: int | None = None,
+               amplitude_index: int | None = None, xtol: float = 1e-5,
+               fd_step: float = 1e-6, method: str = "dense",
+               progress: Callable[[str], None] | None = None) -> HopfPoint:
+    """The march's own flutter (Hopf) speed: ln|mu(U)| = 0 for the leading eigenvalue.
+
+    Parameters
+    ----------
+    flow : callable
+        ``flow(x, T, N, U)``.
+    fixed_point : callable
+        ``fixed_point(U, dt)``: the flat state at rest (a fixed point of every step).
+    bracket : (float, float)
+        Speeds below and above the crossing, m/s.
+    scale : callable
+        ``scale(U)``: a typical size per component.
+    dt_of_speed : callable, optional
+        The step as a function of U (e.g. dx / U). Exactly one of it and ``steps``.
+    steps : int, optional
+        N: dt = T / N with T = 2 pi dt / arg(mu) (solved by fixed-point iteration).
+    dt_guess : float, optional
+        First dt of that iteration (default: from ``dt_of_speed`` or 1 / (50 N) s).
+    constrain, slaved
+        As in :func:`step_eigenvalues`.
+    phase_index, amplitude_index : int, optional
+        For ``direction``.
+    xtol : float
+        On U, m/s.
+
+    Returns
+    -------
+    HopfPoint
+    """
+    if (dt_of_speed is None) == (steps is None):
+        raise InputError("steps: give exactly one of dt_of_speed and steps")
+    t0 = time.perf_counter()
+    evaluations: list[tuple[float, float]] = []
+    memo: dict[float, tuple] = {}
+    dt_last = [dt_guess if dt_guess is not None else
+               (dt_of_speed(bracket[0]) if dt_of_speed is not None else 1.0 / (50 * steps))]
+
+    def at(u: float) -> tuple:
+        if u in memo:
+            return memo[u]
+        if dt_of_speed is not None:
+            dt = float(dt_of_speed(u))
+            iters = 1
+        else:
+            dt, iters = dt_last[0], 12
+        for _ in range(iters):
+            xs = fixed_point(u, dt)
+            vals, vecs, keep = step_eigenvalues(flow, xs, u, dt, scale=scale(u),
+                                                constrain=constrain, slaved=slaved,
+                                                fd_step=fd_step, method=method)
+            i = _leading(vals)
+            if steps is None:
+                break
+            dt_new = 2.0 * np.pi * dt / (steps * float(np.angle(vals[i])))
+            done = abs(dt_new - dt) <= 1e-12 * dt
+            dt = dt_new
+            if done:
+                break
+        dt_last[0] = dt
+        g = float(np.log(np.abs(vals[i])))
+        evaluations.append((float(u), g))
+        if progress is not None:
+            progress(f"hopf: U {u:.8g} m/s, dt {dt:.8g} s, ln|mu| {g:.4e}, "
+                     f"f {np.angle(vals[i]) / (2 * np.pi * dt):.6g} Hz")
+        memo[u] = (g, dt, xs, vals[i], vecs[:, i], keep)
+        return memo[u]
+
+    lo, hi = (float(b) for b in bracket)
+    if not (at(lo)[0] < 0.0 < at(hi)[0]):
+        raise InputError(f"bracket: the leading eigenvalue must be inside the unit circle at "
+                         f"{lo:g} and outside at {hi:g} m/s (ln|mu| {at(lo)[0]:.3e}, "
+                         f"{at(hi)[0]:.3e})")
+    u_h = float(so.brentq(lambda u: at(u)[0], lo, hi, xtol=xtol))
+    g, dt, xs, mu, vec, keep = at(u_h)
+    direction = np.zeros(xs.size)
+    s = np.asarray(scale(u_h), float)
+    if phase_index is not None and amplitude_index is not None:
+        full = np.zeros(xs.size, dtype=complex)
+        full[keep] = vec * s[keep]
+        phi = 0.5 * np.pi - np.angle(full[phase_index])
+        direction = np.real(full * np.exp(1j * phi))
+        direction /= direction[amplitude_index]
+    return HopfPoint(speed_m_s=u_h, frequency_hz=float(np.angle(mu) / (2 * np.pi * dt)),
+                     dt_s=dt, steps=steps, multiplier=complex(mu), x_star=xs,
+                     direction=direction, evaluations=evaluations,
+                     wall_s=time.perf_counter() - t0)
+
+
+@dataclass(frozen=True)
+class OrbitPoint:
+    """One periodic orbit of a branch.
+
+    Attributes
+    ----------
+    amplitude : float
+        The continuation parameter A = x_q - x*_q at t = 0.
+    speed_m_s, period_s, frequency_hz : float
+    x : ndarray
+        The state at t = 0.
+    residual : float
+        Scaled max-norm of P_T(x) - x.
+    newton_steps, flow_evaluations : int
+    multipliers : ndarray or None
+        Leading Floquet multipliers (largest modulus first), None if not computed.
+    stable : bool or None
+        Every multiplier but the one nearest 1 inside the unit circle.
+    max_multiplier : float or None
+        Largest modulus of those.
+    measures : dict
+        What ``measure`` returned (e.g. ``rms_tip_w_over_l``, ``peak_tip_w_over_l``).
+    """
+
+    amplitude: float
+    speed_m_s: float
+    period_s: float
+    frequency_hz: float
+    x: Array = field(repr=False)
+    residual: float = np.nan
+    newton_steps: int = 0
+    flow_evaluations: int = 0
+    multipliers: Array | None = field(default=None, repr=False)
+    stable: bool | None = None
+    max_multiplier: float | None = None
+    measures: dict = field(default_factory=dict)
+
+    def to_dict(self) -> dict:
+        mult = None if self.multipliers is None else [
+            [float(m.real), float(m.imag)] for m in self.multipliers]
+        return {"speed_m_s": self.speed_m_s, **self.measures,
+                "frequency_hz": self.frequency_hz, "stable": self.stable,
+                "max_multiplier": self.max_multiplier, "amplitude": self.amplitude,
+                "period_s": self.period_s, "residual": self.residual,
+                "newton_steps": self.newton_steps, "flow_evaluations": self.flow_evaluations,
+                "multipliers": mult}
+
+
+@dataclass(frozen=True)
+class OrbitBranch:
+    """A branch of periodic orbits from a Hopf point (continuation order).
+
+    Attributes
+    ----------
+    hopf : HopfPoint
+        The branch's start (dt = T / N at the branch's N).
+    steps : int
+        N per period along the branch.
+    points : list of OrbitPoint
+    fold_speeds_m_s : list of float
+    criticality : str
+        "supercritical", "subcritical" or "undetermined".
+    speed_coefficient_m_s : float
+        c2 of U - U_h = c2 A^2 + c4 A^4 with A = ``criticality_measure`` (or the parameter).
+    criticality_measure : str
+    stop_reason : str
+    notes : list of str
+    wall_s : float
+    """
+
+    hopf: HopfPoint
+    steps: int
+    points: list[OrbitPoint]
+    fold_speeds_m_s: list[float]
+    criticality: str
+    speed_coefficient_m_s: float
+    criticality_measure: str
+    stop_reason: str
+    notes: list[str] = field(default_factory=list)
+    wall_s: float = 0.0
+
+    def to_dict(self) -> dict:
+        """The cubic branches' keys (``BranchResult.to_dict``) where they apply."""
+        return {"hopf_speed_m_s": self.hopf.speed_m_s,
+                "hopf_frequency_hz": self.hopf.frequency_hz,
+                "criticality": self.criticality,
+                "speed_coefficient_m_s": self.speed_coefficient_m_s,
+                "criticality_measure": self.criticality_measure,
+                "fold_speeds_m_s": list(self.fold_speeds_m_s),
+                "steps_per_period": self.steps, "stop_reason": self.stop_reason,
+                "branch": [p.to_dict() for p in self.points], "notes": list(self.notes),
+                "hopf": self.hopf.to_dict(), "wall_s": self.wall_s}
+
+
+def criticality_fit(amplitudes: Array, speeds: Array, hopf_speed: float
+                    ) -> tuple[str, float, float]:
+    """U - U_h = c2 A^2 (+ c4 A^4 with three points or more), least squares.
+
+    Returns (criticality, c2, c4): "supercritical" if c2 > 0 (the cycles exist above U_h),
+    "subcritical" if c2 < 0.
+    """
+    a2 = np.asarray(amplitudes, float) ** 2
+    du = np.asarray(speeds, float) - hopf_speed
+    if a2.size == 0:
+        return "undetermined", float("nan"), float("nan")
+    cols = [a2] if a2.size < 3 else [a2, a2**2]
+    coef = np.linalg.lstsq(np.column_stack(cols), du, rcond=None)[0]
+    c2 = float(coef[0])
+    c4 = float(coef[1]) if coef.size > 1 else 0.0
+    crit = "supercritical" if c2 > 0 else "subcritical" if c2 < 0 else "undetermined"
+    return crit, c2, c4
+
+
+def fold_speeds(amplitudes: Array, speeds: Array) -> list[float]:
+    """Speeds where U(A) turns (dU / dA changes sign): the extremum of the cubic through
+    the four points nearest each sign change (the quadratic with only three points)."""
+    a, u = np.asarray(amplitudes, float), np.asarray(speeds, float)
+    du = np.diff(u)
+    out = []
+    for i in np.nonzero(np.sign(du[1:]) * np.sign(du[:-1]) < 0)[0]:
+        j = i + 1  # the turning point's neighbourhood: points j - 1, j, j + 1
+        idx = np.arange(max(0, j - 2), min(a.size, j + 2))
+        if idx.size < 4:
+            idx = np.arange(max(0, j - 1), min(a.size, j + 2))
+        c = a[j]  # centred: U(A) = sum p_k (A - A_j)^k, p = (p0, p1, p2[, p3])
+        p = np.polyfit(a[idx] - c, u[idx], idx.size - 1)[::-1]
+        b0, b1, b2 = p[1], 2.0 * p[2], 3.0 * p[3] if p.size > 3 else 0.0
+        disc = b1 * b1 - 4.0 * b2 * b0
+        if disc < 0:
+            out.append(float(u[j]))
+            continue
+        q = -0.5 * (b1 + np.copysign(np.sqrt(disc), b1))  # the stable quadratic formula
+        roots = np.array([b0 / q] + ([q / b2] if b2 != 0 else []))
+        x = roots[np.argmin(np.abs(roots))]
+        out.append(float(np.polynomial.polynomial.polyval(x, p)))
+    return out
+
+
+def _newton(residual: Callable[[Array], Array], y: Array, *, tol: float, max_newton: int,
+            fd_step: float, krylov_rtol: float, max_krylov: int,
+            precondition: Callable[[Array], Array] | None,
+            progress: Callable[[str], None] | None) -> tuple[Array, list[float]]:
+    """Inexact Newton-GMRES with difference products and max-norm backtracking."""
+    f = residual(y)
+    history = [float(np.max(np.abs(f)))]
+    for it in range(max_newton):
+        if history[-1] <= tol:
+            break
+        f_y = f
+
+        def jvp(v: Array, y=y, f_y=f_y) -> Array:
+            nv = float(np.linalg.norm(v))
+            if nv == 0.0:
+                return np.zeros_like(v)
+            eps = fd_step / nv
+            return (residual(y + eps * v) - f_y) / eps
+
+        op = spla.LinearOperator((y.size, y.size), matvec=jvp, dtype=float)
+        pre = None if precondition is None else spla.LinearOperator(
+            (y.size, y.size), matvec=precondition, dtype=float)
+        dy, _ = spla.gmres(op, -f, rtol=krylov_rtol, atol=0.0, restart=max_krylov,
+                           maxiter=1, M=pre)
+        lam = 1.0
+        for _ in range(4):
+            try:
+                f_new = residual(y + lam * dy)
+            except Exception:  # noqa: BLE001 - the march refused: shorten the step
+                lam *= 0.5
+                f_new = None
+                continue
+            if np.max(np.abs(f_new)) < history[-1] or lam < 0.2:
+                break
+            lam *= 0.5
+        if f_new is None:
+            break
+        y, f = y + lam * dy, f_new
+        history.append(float(np.max(np.abs(f))))
+        if progress is not None:
+            progress(f"  newton {it + 1}: residual {history[-1]:.3e} (step {lam:g})")
+    return y, history
+
+
+def continue_orbits(
+    flow: FlowFamily,
+    hopf: HopfPoint,
+    amplitudes: Sequence[float],
+    *,
+    scale: Array,
+    phase_index: int,
+    amplitude_index: int,
+    constrain: Hold | None = None,
+    slaved: Sequence[int] = (),
+    precondition: Callable[[Array], Array] | None = None,
+    measure: Callable[[Array, float, int, float], dict] | None = None,
+    criticality_measure: str | None = None,
+    criticality_points: int = 3,
+    max_speed: float | None = None,
+    stop: Callable[[OrbitPoint], str | None] | None = None,
+    floquet_every: int = 1,
+    multipliers: int = 4,
+    tol: float = 1e-8,
+    fd_step: float = 1e-6,
+    max_newton: int = 8,
+    krylov_rtol: float = 1e-3,
+    max_krylov: int = 40,
+    halvings: int = 3,
+    progress: Callable[[str], None] | None = None,
+) -> OrbitBranch:
+    """Continue the orbits born at ``hopf`` in the amplitude A at N = ``hopf.steps``.
+
+    Parameters
+    ----------
+    flow : callable
+        ``flow(x, T, N, U)``.
+    hopf : HopfPoint
+        From :func:`hopf_point` with ``steps`` = N (its x*, T_h = N dt_h, U_h, direction).
+    amplitudes : sequence of float
+        The values of A = x_q - x*_q to reach, increasing (a failed point is retried at
+        half the step, at most ``halvings`` times).
+    scale : ndarray
+        A typical size per component (norms, differences).
+    phase_index, amplitude_index : int
+        p and q: x_p = x*_p (the section) and x_q = x*_q + A at t = 0.
+    constrain, slaved, precondition
+        As in :func:`~flagflutter.large_amplitude.shooting.shoot` (``precondition`` on a
+        full-size scaled vector).
+    measure : callable, optional
+        ``measure(x, T, N, U) -> dict`` of numbers stored with each point.
+    criticality_measure : str, optional
+        A key of ``measure``'s dict for the amplitude of the criticality fit (default A).
+    criticality_points : int
+        Points (from the Hopf point) in that fit.
+    max_speed : float, optional
+        Stop after the first point above it.
+    stop : callable, optional
+        ``stop(point)`` -> a reason to stop, or None.
+    floquet_every : int
+        Floquet multipliers at every this many points (0: never); the last point always.
+    multipliers : int
+        How many.
+    tol, fd_step, max_newton, krylov_rtol, max_krylov
+        As in :func:`~flagflutter.large_amplitude.shooting.shoot`.
+
+    Returns
+    -------
+    OrbitBranch
+    """
+    if hopf.steps is None:
+        raise InputError("hopf: a branch needs the Hopf point at fixed steps per period "
+                         "(hopf_point(..., steps=N))")
+    t0 = time.perf_counter()
+    n_steps = int(hopf.steps)
+    s = np.asarray(scale, float)
+    hold = constrain or _identity
+    xs = hopf.x_star
+    eqs = np.ones(xs.size, bool)
+    eqs[list(slaved)] = False
+    free = eqs.copy()
+    free[[phase_index, amplitude_index]] = False
+    t_ref, u_ref = n_steps * hopf.dt_s, hopf.speed_m_s
+    known = [(0.0, xs.copy(), t_ref, u_ref)]  # (A, x, T, U), the Hopf point first
+    points: list[OrbitPoint] = []
+    notes: list[str] = []
+    stop_reason = "amplitudes done"
+    targets = [float(a) for a in amplitudes]
+    count = [0]
+
+    def predict(a: float) -> tuple[Array, float, float]:
+        if len(known) == 1:
+            return hold(xs + a * hopf.direction), t_ref, u_ref
+        pts = known[-3:]
+        ws = []
+        for i, (ai, *_rest) in enumerate(pts):
+            w = 1.0
+            for j, (aj, *_r) in enumerate(pts):
+                if j != i:
+                    w *= (a - aj) / (ai - aj)
+            ws.append(w)
+        x = sum(w * p[1] for w, p in zip(ws, pts, strict=True))
+        return (hold(x), float(sum(w * p[2] for w, p in zip(ws, pts, strict=True))),
+                float(sum(w * p[3] for w, p in zip(ws, pts, strict=True))))
+
+    def solve(a: float) -> OrbitPoint | None:
+        x0, t_guess, u_guess = predict(a)
+        x0[phase_index] = xs[phase_index]
+        x0[amplitude_index] = xs[amplitude_index] + a
+        x0 = hold(x0)
+        before = count[0]
+
+        def to_state(y: Array) -> tuple[Array, float, float]:
+            x = x0.copy()
+            x[free] = y[:-2] * s[free]
+            return hold(x), y[-2] * t_ref, y[-1] * u_ref
+
+        def residual(y: Array) -> Array:
+            x, period, u = to_state(y)
+            count[0] += 1
+            return ((flow(x, period, n_steps, u) - x) / s)[eqs]
+
+        pre = None
+        if precondition is not None:
+            def pre(r: Array) -> Array:
+                full = np.zeros(xs.size)
+                full[eqs] = r
+                z = precondition(full)
+                return np.concatenate([z[free], [-full[phase_index], -full[amplitude_index]]])
+
+        y0 = np.concatenate([x0[free] / s[free], [t_guess / t_ref, u_guess / u_ref]])
+        try:
+            y, hist = _newton(residual, y0, tol=tol, max_newton=max_newton, fd_step=fd_step,
+                              krylov_rtol=krylov_rtol, max_krylov=max_krylov,
+                              precondition=pre, progress=progress)
+        except Exception as exc:  # noqa: BLE001 - the march failed at the first residual
+            if progress is not None:
+                progress(f"  A {a:.6g}: the march failed ({exc})")
+            return None
+        if hist[-1] > tol:
+            return None
+        x, period, u = to_state(y)
+        return OrbitPoint(amplitude=a, speed_m_s=float(u), period_s=float(period),
+                          frequency_hz=1.0 / float(period), x=x, residual=hist[-1],
+                          newton_steps=len(hist) - 1, flow_evaluations=count[0] - before,
+                          measures={} if measure is None else measure(x, period, n_steps, u))
+
+    a_prev = 0.0
+    queue = list(targets)
+    while queue:
+        a = queue[0]
+        point, trial, tries = None, a, 0
+        while point is None and tries <= halvings:
+            if progress is not None:
+                progress(f"point {len(points) + 1}: A {trial:.6g}")
+            point = solve(trial)
+            if point is None:
+                tries += 1
+                trial = a_prev + 0.5 * (trial - a_prev)
+        if point is None:
+            stop_reason = f"no orbit found beyond A = {a_prev:.6g} (step halved {halvings} times)"
+            break
+        if trial != a:
+            notes.append(f"step halved to A = {trial:.6g} before {a:.6g}")
+        else:
+            queue.pop(0)
+        k = len(points)
+        if floquet_every and (k % floquet_every == 0 or not queue):
+            orb = PeriodicOrbit(x=point.x, period=point.period_s, steps=n_steps,
+                                residual=point.residual, converged=True)
+            u_pt = point.speed_m_s
+            flo = floquet_multipliers(lambda z, t, n, u=u_pt: flow(z, t, n, u), orb, scale=s,
+                                      k=multipliers, fd_step=fd_step, constrain=constrain)
+            vals = flo["multipliers"]
+            others = np.delete(vals, int(np.argmin(np.abs(vals - 1.0))))
+            point = replace(point, multipliers=vals, stable=flo["stable"],
+                            max_multiplier=float(np.max(np.abs(others))),
+                            flow_evaluations=point.flow_evaluations + flo["flow_evaluations"])
+        points.append(point)
+        known.append((point.amplitude, point.x, point.period_s, point.speed_m_s))
+        a_prev = point.amplitude
+        if progress is not None:
+            progress(f"point {len(points)}: A {point.amplitude:.6g}, U {point.speed_m_s:.8g}, "
+                     f"f {point.frequency_hz:.8g}, stable {point.stable}, "
+                     f"max multiplier {point.max_multiplier}, {point.measures}")
+        if max_speed is not None and point.speed_m_s > max_speed:
+            stop_reason = f"speed above {max_speed:g} m/s"
+            break
+        reason = stop(point) if stop is not None else None
+        if reason:
+            stop_reason = reason
+            break
+    amps = np.array([p.amplitude for p in points])
+    speeds = np.array([p.speed_m_s for p in points])
+    m = min(criticality_points, len(points))
+    if criticality_measure is not None:
+        fit_a = np.array([p.measures[criticality_measure] for p in points[:m]])
+    else:
+        fit_a = amps[:m]
+    crit, c2, _ = criticality_fit(fit_a, speeds[:m], hopf.speed_m_s)
+    return OrbitBranch(hopf=hopf, steps=n_steps, points=points,
+                       fold_speeds_m_s=fold_speeds(np.concatenate([[0.0], amps]),
+                                                   np.concatenate([[hopf.speed_m_s], speeds])),
+                       criticality=crit, speed_coefficient_m_s=c2,
+                       criticality_measure=criticality_measure or "amplitude",
+                       stop_reason=stop_reason, notes=notes,
+                       wall_s=time.perf_counter() - t0)

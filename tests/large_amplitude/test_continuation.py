@@ -1,0 +1,121 @@
+"""Continuation of periodic orbits from a Hopf point (issue 15, item 2) on normal forms whose
+branch, fold and stability are closed-form."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from flagflutter.large_amplitude.continuation import (
+    continue_orbits,
+    criticality_fit,
+    fold_speeds,
+    hopf_point,
+)
+
+U0, OMEGA, B, RATE = 10.0, 2.0 * np.pi, 0.3, 3.0
+# r' = r (mu + sigma r^2 - r^4), theta' = omega + b r^2, z' = -c z + r^2 with mu = U - U0
+# (z slaved to the cycle, z = r^2 / c on it): sigma = +1 subcritical with a fold at
+# r^2 = 1/2, mu = -1/4; sigma = -1 supercritical, mu = r^2 + r^4.
+
+
+def _family(sigma: float):
+    def rhs(z, mu):
+        x, y, w = z
+        r2 = x * x + y * y
+        g = mu + sigma * r2 - r2 * r2
+        om = OMEGA + B * r2
+        return np.array([g * x - om * y, g * y + om * x, -RATE * w + r2])
+
+    def flow(z, period, steps, u):
+        h, mu = period / steps, u - U0
+        for _ in range(steps):
+            k1 = rhs(z, mu)
+            k2 = rhs(z + 0.5 * h * k1, mu)
+            k3 = rhs(z + 0.5 * h * k2, mu)
+            k4 = rhs(z + h * k3, mu)
+            z = z + h / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
+        return z
+
+    return flow
+
+
+def _branch(sigma: float, amplitudes):
+    flow = _family(sigma)
+    hopf = hopf_point(flow, lambda u, dt: np.zeros(3), bracket=(U0 - 0.3, U0 + 0.2),
+                      scale=lambda u: np.ones(3), steps=200, phase_index=1,
+                      amplitude_index=0, xtol=1e-9)
+    return hopf, continue_orbits(flow, hopf, amplitudes, scale=np.ones(3), phase_index=1,
+                                 amplitude_index=0, multipliers=3, tol=1e-10, fd_step=1e-7)
+
+
+def test_hopf_point_of_the_step_map():
+    """The fixed point's step map (RK4, 200 steps per period) has mu = R((mu_c + i omega) dt):
+    |mu| = 1 at mu_c = O((omega dt)^6 / dt) ~ 1e-9, so U_h = U0 to 1e-7 (brentq's xtol 1e-9),
+    f_h = omega / 2 pi to the RK4 phase error 1e-8 relative (asserted 1e-6); the direction
+    has no phase component and 1 in the amplitude component."""
+    hopf, _ = _branch(-1.0, [])
+    assert hopf.speed_m_s == pytest.approx(U0, abs=1e-7)
+    assert hopf.frequency_hz == pytest.approx(1.0, rel=1e-6)
+    assert abs(hopf.multiplier) == pytest.approx(1.0, abs=1e-9)
+    assert hopf.dt_s * 200 == pytest.approx(1.0, rel=1e-6)
+    assert abs(hopf.direction[1]) < 1e-12 and hopf.direction[0] == pytest.approx(1.0)
+
+
+def test_supercritical_branch():
+    """sigma = -1: U = U0 + A^2 + A^4, T = 2 pi / (omega + b A^2), the non-trivial multiplier
+    exp(T dg/dr r) = exp(-T (2 A^2 + 4 A^4)) (stable), z's exp(-c T). RK4 at 200 steps per
+    period is accurate to ~1e-8: speeds asserted to 1e-6 m/s, multipliers to 1e-5 (their
+    difference products' error, step 1e-7); criticality from the first three points
+    (c2 = 1 to the A^4 term's fit error, 2 %)."""
+    amps = [0.05, 0.1, 0.2, 0.3, 0.45, 0.6]
+    hopf, br = _branch(-1.0, amps)
+    assert [p.amplitude for p in br.points] == amps
+    for p in br.points:
+        a2 = p.amplitude**2
+        period = 2 * np.pi / (OMEGA + B * a2)
+        assert p.speed_m_s == pytest.approx(U0 + a2 + a2 * a2, abs=1e-6)
+        assert p.period_s == pytest.approx(period, rel=1e-6)
+        rho = np.exp(-period * (2 * a2 + 4 * a2 * a2))
+        assert p.stable and p.max_multiplier == pytest.approx(max(rho, np.exp(-RATE * period)),
+                                                              abs=1e-5)
+    assert br.criticality == "supercritical"
+    assert br.speed_coefficient_m_s == pytest.approx(1.0, rel=0.02)
+    assert br.fold_speeds_m_s == []
+
+
+def test_subcritical_branch_with_a_fold():
+    """sigma = +1: U = U0 - A^2 + A^4, unstable below the fold (multiplier exp(T 2 A^2 (1 -
+    2 A^2)) > 1), stable above it; the fold at A^2 = 1/2, U = U0 - 1/4: located from the
+    sampled branch (points every 0.1 in A, the cubic through the four nearest) to 2e-4 m/s
+    (the cubic's interpolation error of U(A) = -A^2 + A^4 over [0.6, 0.9]: ~1e-4)."""
+    amps = [0.05, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0]
+    hopf, br = _branch(1.0, amps)
+    assert len(br.points) == len(amps)
+    for p in br.points:
+        a2 = p.amplitude**2
+        assert p.speed_m_s == pytest.approx(U0 - a2 + a2 * a2, abs=1e-6)
+        period = 2 * np.pi / (OMEGA + B * a2)
+        rho = np.exp(period * 2 * a2 * (1 - 2 * a2))
+        if abs(a2 - 0.5) > 0.05:
+            assert p.stable == (a2 > 0.5)
+        if rho > 1:
+            assert p.max_multiplier == pytest.approx(rho, rel=1e-5)
+    assert br.criticality == "subcritical"
+    assert br.speed_coefficient_m_s == pytest.approx(-1.0, rel=0.02)
+    assert len(br.fold_speeds_m_s) == 1
+    assert br.fold_speeds_m_s[0] == pytest.approx(U0 - 0.25, abs=2e-4)
+    d = br.to_dict()
+    for key in ("hopf_speed_m_s", "criticality", "fold_speeds_m_s", "branch"):
+        assert key in d
+    assert {"speed_m_s", "frequency_hz", "stable", "max_multiplier"} <= set(d["branch"][0])
+
+
+def test_fit_helpers():
+    """criticality_fit and fold_speeds on exact samples: U = 2 + 3 A^2 - A^4 (c2 = 3 exactly
+    with three points or more) and U = -(A - 1)^2 (a fold at U = 0 from the cubic: exact)."""
+    a = np.array([0.1, 0.2, 0.3])
+    crit, c2, c4 = criticality_fit(a, 2 + 3 * a**2 - a**4, 2.0)
+    assert crit == "supercritical" and c2 == pytest.approx(3.0, abs=1e-10)
+    a = np.linspace(0, 2, 9)
+    assert fold_speeds(a, -(a - 1) ** 2) == pytest.approx([0.0], abs=1e-12)
