@@ -59,24 +59,31 @@ def _identity(z: Array) -> Array:
 
 def step_eigenvalues(flow: FlowFamily, x_star: Array, speed: float, dt: float, *,
                      scale: Array, constrain: Hold | None = None,
-                     slaved: Sequence[int] = (), fd_step: float = 1e-6,
-                     method: str = "dense", k: int = 8) -> tuple[Array, Array, Array]:
+                     slaved: Sequence[int] = (), inert: Sequence[int] = (),
+                     fd_step: float = 1e-6, method: str = "dense", k: int = 8
+                     ) -> tuple[Array, Array, Array]:
     """Eigenvalues of the step map x -> flow(x, dt, 1, U) linearised at its fixed point.
 
     Central differences of ``fd_step`` (scaled units) about ``x_star``; the ``slaved``
     components are neither directions nor rows (``constrain`` sets them, as in the shooting:
-    Kelvin's invariant, whose multiplier 1 is then not counted).
+    Kelvin's invariant, whose multiplier 1 is then not counted). ``inert`` components are
+    ones whose perturbation changes no other component to first order at x* (the positions
+    of wake vortices of zero strength): the Jacobian is block-triangular, and only the
+    block of the others is formed (the inert block's own eigenvalues, for a wake's shift 0,
+    are left out; the eigenvectors' inert part, e.g. the shed rows' displacement with the
+    trailing edge, is not computed: :class:`HopfPoint`'s ``direction`` has 0 there, a guess).
 
     Returns
     -------
     (values, vectors, keep)
         Eigenvalues (largest modulus first), eigenvectors as columns in x / scale on the
-        components ``keep`` (the non-slaved ones); ``method="dense"`` all of them, else the
+        components ``keep`` (neither slaved nor inert); ``method="dense"`` all of them, else the
         ``k`` of largest modulus by ARPACK.
     """
     s = np.asarray(scale, float)
     hold = constrain or _identity
-    keep = np.setdiff1d(np.arange(x_star.size), np.asarray(slaved, int))
+    keep = np.setdiff1d(np.arange(x_star.size),
+                        np.concatenate([np.asarray(slaved, int), np.asarray(inert, int)]))
 
     def mv(v: Array) -> Array:
         v = np.real(v)
@@ -153,7 +160,8 @@ def hopf_point(flow: FlowFamily, fixed_point: Callable[[float, float], Array], *
                bracket: tuple[float, float], scale: Callable[[float], Array],
                dt_of_speed: Callable[[float], float] | None = None, steps: int | None = None,
                dt_guess: float | None = None, constrain: Hold | None = None,
-               slaved: Sequence[int] = (), phase_index: int | None = None,
+               slaved: Sequence[int] = (), inert: Sequence[int] = (),
+               phase_index: int | None = None,
                amplitude_index: int | None = None, xtol: float = 1e-5,
                fd_step: float = 1e-6, method: str = "dense",
                progress: Callable[[str], None] | None = None) -> HopfPoint:
@@ -175,7 +183,7 @@ def hopf_point(flow: FlowFamily, fixed_point: Callable[[float, float], Array], *
         N: dt = T / N with T = 2 pi dt / arg(mu) (solved by fixed-point iteration).
     dt_guess : float, optional
         First dt of that iteration (default: from ``dt_of_speed`` or 1 / (50 N) s).
-    constrain, slaved
+    constrain, slaved, inert
         As in :func:`step_eigenvalues`.
     phase_index, amplitude_index : int, optional
         For ``direction``.
@@ -206,7 +214,7 @@ def hopf_point(flow: FlowFamily, fixed_point: Callable[[float, float], Array], *
             xs = fixed_point(u, dt)
             vals, vecs, keep = step_eigenvalues(flow, xs, u, dt, scale=scale(u),
                                                 constrain=constrain, slaved=slaved,
-                                                fd_step=fd_step, method=method)
+                                                inert=inert, fd_step=fd_step, method=method)
             i = _leading(vals)
             if steps is None:
                 break
@@ -452,6 +460,7 @@ def continue_orbits(
     max_krylov: int = 40,
     halvings: int = 3,
     progress: Callable[[str], None] | None = None,
+    on_point: Callable[[OrbitPoint], None] | None = None,
 ) -> OrbitBranch:
     """Continue the orbits born at ``hopf`` in the amplitude A at N = ``hopf.steps``.
 
@@ -487,6 +496,11 @@ def continue_orbits(
         How many.
     tol, fd_step, max_newton, krylov_rtol, max_krylov
         As in :func:`~flagflutter.large_amplitude.shooting.shoot`.
+    halvings : int
+    progress : callable, optional
+        Gets one line per Newton step and per point.
+    on_point : callable, optional
+        Gets each point as it is found (e.g. to save it).
 
     Returns
     -------
@@ -601,6 +615,8 @@ def continue_orbits(
                             max_multiplier=float(np.max(np.abs(others))),
                             flow_evaluations=point.flow_evaluations + flo["flow_evaluations"])
         points.append(point)
+        if on_point is not None:
+            on_point(point)
         known.append((point.amplitude, point.x, point.period_s, point.speed_m_s))
         a_prev = point.amplitude
         if progress is not None:
