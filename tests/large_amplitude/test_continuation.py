@@ -119,3 +119,66 @@ def test_fit_helpers():
     assert crit == "supercritical" and c2 == pytest.approx(3.0, abs=1e-10)
     a = np.linspace(0, 2, 9)
     assert fold_speeds(a, -(a - 1) ** 2) == pytest.approx([0.0], abs=1e-12)
+
+
+def _model_2d(rows: int):
+    from flagflutter.case import Case, case_with
+    from flagflutter.large_amplitude.branch2d import Model2D
+
+    case = case_with(Case(), **{"lattice.chordwise": 20, "model.aerodynamics": "2d",
+                                "lattice.force_sampling": "vortex"})
+    return case, Model2D(case, rows)
+
+
+def _linear_eigenvalues(case, speed: float, wake_rows: int) -> np.ndarray:
+    import scipy.linalg as sl
+
+    from flagflutter.case import case_with
+    from flagflutter.linear.system import build_model
+
+    c = case_with(case, **{"lattice.wake_rows": wake_rows, "lattice.wake_relaxation": 1e-9})
+    l2, l1 = build_model(c).full(speed).pencil()
+    z = sl.eigvals(-l1, l2)
+    z = z[np.isfinite(z)]
+    return z[np.argsort(-np.abs(z))]
+
+
+def test_2d_step_map_is_the_linear_lattice():
+    """The 2D march's step map linearised at the flat fixed point (20 panels, a wake of 30
+    vortices, dt = dx / U, 9.2 m/s) has the eigenvalues of the linear discrete-time model
+    (Eq. 24, 2D, forces at the vortices) with 31 wake rows and the last row's relaxation
+    -> 0: its 8 leading ones to 1e-6 (measured 1.9e-7: the differences' error, step 1e-6,
+    and the coupling's 1e-12). With 30 rows they differ by 5e-4: ``WakeOptions(rows=K)``
+    induces like ``lattice.wake_rows = K + 1``. The wake positions are inert there (zero
+    strength): left out of the Jacobian, the eigenvalues are the same."""
+    from flagflutter.large_amplitude.continuation import step_eigenvalues
+
+    case, m = _model_2d(30)
+    u = 9.2
+    dt = m.dx / u
+    vals, _, _ = step_eigenvalues(m.flow, m.fixed_point(u, dt), u, dt, scale=m.scale(u),
+                                  constrain=m.constrain, slaved=[m.far],
+                                  inert=m.wake_positions)
+    same = _linear_eigenvalues(case, u, 31)
+    assert max(np.min(np.abs(same - v)) for v in vals[:8]) < 1e-6
+    other = _linear_eigenvalues(case, u, 30)
+    assert np.min(np.abs(other - vals[0])) > 1e-4
+
+
+@pytest.mark.slow
+def test_2d_hopf_point_is_the_linear_flutter_speed():
+    """The march's own Hopf point at dt = dx / U (a wake of 30 vortices) against
+    ``run_flutter`` of the same lattice (31 rows, relaxation -> 0; 7.15308 m/s): to 1e-4 m/s
+    (measured 1.4e-5 with brentq's xtol 1e-7; the issue asks 0.01), frequency to 1e-5
+    relative (measured 3e-8)."""
+    from flagflutter.case import case_with
+    from flagflutter.large_amplitude.branch2d import hopf_2d
+    from flagflutter.linear.flutter import run_flutter
+
+    case, m = _model_2d(30)
+    lin = run_flutter(case_with(case, **{"lattice.wake_rows": 31,
+                                         "lattice.wake_relaxation": 1e-9}),
+                      speed_range=(6.0, 14.0), tolerance=1e-7)
+    h = hopf_2d(m, (lin.flutter_speed_m_s - 0.03, lin.flutter_speed_m_s + 0.03), xtol=1e-7)
+    assert abs(h.speed_m_s - lin.flutter_speed_m_s) < 1e-4
+    assert h.frequency_hz == pytest.approx(lin.flutter_frequency_hz, rel=1e-5)
