@@ -66,8 +66,9 @@ def test_supercritical_branch():
     """sigma = -1: U = U0 + A^2 + A^4, T = 2 pi / (omega + b A^2), the non-trivial multiplier
     exp(T dg/dr r) = exp(-T (2 A^2 + 4 A^4)) (stable), z's exp(-c T). RK4 at 200 steps per
     period is accurate to ~1e-8: speeds asserted to 1e-6 m/s, multipliers to 1e-5 (their
-    difference products' error, step 1e-7); criticality from the first three points
-    (c2 = 1 to the A^4 term's fit error, 2 %)."""
+    difference products' error, step 1e-7); criticality from the first three points, fitted
+    with an A^4 term as the branch has: c2 = 1 to the RK4 error (measured 1.6e-8, asserted
+    1e-5)."""
     amps = [0.05, 0.1, 0.2, 0.3, 0.45, 0.6]
     hopf, br = _branch(-1.0, amps)
     assert [p.amplitude for p in br.points] == amps
@@ -80,7 +81,7 @@ def test_supercritical_branch():
         assert p.stable and p.max_multiplier == pytest.approx(max(rho, np.exp(-RATE * period)),
                                                               abs=1e-5)
     assert br.criticality == "supercritical"
-    assert br.speed_coefficient_m_s == pytest.approx(1.0, rel=0.02)
+    assert br.speed_coefficient_m_s == pytest.approx(1.0, abs=1e-5)
     assert br.fold_speeds_m_s == []
 
 
@@ -88,7 +89,8 @@ def test_subcritical_branch_with_a_fold():
     """sigma = +1: U = U0 - A^2 + A^4, unstable below the fold (multiplier exp(T 2 A^2 (1 -
     2 A^2)) > 1), stable above it; the fold at A^2 = 1/2, U = U0 - 1/4: located from the
     sampled branch (points every 0.1 in A, the cubic through the four nearest) to 2e-4 m/s
-    (the cubic's interpolation error of U(A) = -A^2 + A^4 over [0.6, 0.9]: ~1e-4)."""
+    (the cubic's interpolation error of U(A) = -A^2 + A^4 over [0.6, 0.9]; measured 1.4e-5).
+    Criticality: c2 = -1 (measured to 3e-8, asserted 1e-5)."""
     amps = [0.05, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0]
     hopf, br = _branch(1.0, amps)
     assert len(br.points) == len(amps)
@@ -102,7 +104,7 @@ def test_subcritical_branch_with_a_fold():
         if rho > 1:
             assert p.max_multiplier == pytest.approx(rho, rel=1e-5)
     assert br.criticality == "subcritical"
-    assert br.speed_coefficient_m_s == pytest.approx(-1.0, rel=0.02)
+    assert br.speed_coefficient_m_s == pytest.approx(-1.0, abs=1e-5)
     assert len(br.fold_speeds_m_s) == 1
     assert br.fold_speeds_m_s[0] == pytest.approx(U0 - 0.25, abs=2e-4)
     d = br.to_dict()
@@ -182,3 +184,23 @@ def test_2d_hopf_point_is_the_linear_flutter_speed():
     h = hopf_2d(m, (lin.flutter_speed_m_s - 0.03, lin.flutter_speed_m_s + 0.03), xtol=1e-7)
     assert abs(h.speed_m_s - lin.flutter_speed_m_s) < 1e-4
     assert h.frequency_hz == pytest.approx(lin.flutter_frequency_hz, rel=1e-5)
+
+
+@pytest.mark.slow
+def test_2d_branch_starts_supercritical():
+    """The 2D march's branch from its Hopf point at N = 26 steps per period (a wake of 30
+    vortices, 20 panels): two orbits at a_1 = 0.004 and 0.008 converge (scaled residual
+    1e-8) above the Hopf speed, U - U_h in the ratio of the amplitudes squared (4) to the
+    A^4 term (asserted 4 +- 0.4), with the trailing-edge r.m.s. in proportion to a_1 (2 +- 0.1):
+    supercritical, as the paper case with 200 rows (docs/large_amplitude_branches.md)."""
+    from flagflutter.large_amplitude.branch2d import branch_2d, hopf_2d
+
+    _, m = _model_2d(30)
+    hopf = hopf_2d(m, (7.1, 7.25), steps=26, dt_guess=1.5e-3)
+    br = branch_2d(m, hopf, [0.004, 0.008], floquet_every=0)
+    assert len(br.points) == 2 and all(p.residual <= 1e-8 for p in br.points)
+    du = [p.speed_m_s - hopf.speed_m_s for p in br.points]
+    assert du[0] > 0 and du[1] / du[0] == pytest.approx(4.0, abs=0.4)
+    r = [p.measures["rms_tip_w_over_l"] for p in br.points]
+    assert r[1] / r[0] == pytest.approx(2.0, abs=0.1)
+    assert br.criticality == "supercritical"
