@@ -33,9 +33,18 @@ from flagflutter.linear.flutter import run_flutter
 AMPLITUDES = [0.004, 0.008, 0.016, 0.024, 0.032, 0.040, 0.048, 0.056, 0.064, 0.072, 0.080]
 
 
-def _case(panels: int) -> Case:
-    return case_with(Case(), **{"lattice.chordwise": panels, "model.aerodynamics": "2d",
-                                "lattice.force_sampling": "vortex"})
+def _case(panels: int, flag_mass_ratio: float | None = None) -> Case:
+    """The paper case in 2D, or (``flag_mass_ratio``) the bare 2D flag of
+    docs/flag_2d_nonlinear.md: the paper's plate with no support, rho from M*, 4 Ritz
+    coordinates."""
+    if flag_mass_ratio is None:
+        return case_with(Case(), **{"lattice.chordwise": panels, "model.aerodynamics": "2d",
+                                    "lattice.force_sampling": "vortex"})
+    base = case_with(Case(), **{"support.length": 0.0})
+    p = base.plate
+    return case_with(base, **{"flow.density": flag_mass_ratio * p.density * p.thickness / p.length,
+                              "model.aerodynamics": "2d", "model.modes": 4,
+                              "lattice.chordwise": panels, "lattice.force_sampling": "vortex"})
 
 
 def _interp(points: list[dict], speed: float, key: str) -> float | None:
@@ -49,12 +58,36 @@ def _interp(points: list[dict], speed: float, key: str) -> float | None:
     return float(c[-1])
 
 
+def _compare(branch: dict, orbits: Path, steps: int, rows: int) -> list[dict]:
+    """The branch (interpolated in U) against each stored orbit; ``same_dt`` when the orbit
+    has the branch's N (then dt = T / N agrees to the period's difference)."""
+    cmp = []
+    pts = branch["branch"]
+    for r in json.loads(orbits.read_text())["results"]:
+        o = r["orbit"]
+        if o.get("rows", rows) != rows:
+            continue
+        row = {"speed_m_s": r["speed_m_s"], "orbit_steps_per_period": o["steps_per_period"],
+               "orbit_dt_s": o["period_s"] / o["steps_per_period"],
+               "same_dt": o["steps_per_period"] == steps,
+               "orbit_rms_tip_w_over_l": o["rms_tip_w_over_l"],
+               "orbit_frequency_hz": o["frequency_hz"]}
+        period = _interp(pts, r["speed_m_s"], "period_s")
+        row["branch_dt_s"] = None if period is None else period / steps
+        for key in ("rms_tip_w_over_l", "frequency_hz"):
+            v = _interp(pts, r["speed_m_s"], key)
+            row[f"branch_{key}"] = v
+            row[f"{key}_rel_diff"] = None if v is None else v / o[key] - 1.0
+        cmp.append(row)
+    return cmp
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--panels", type=int, default=20)
     ap.add_argument("--rows", type=int, default=200)
     ap.add_argument("--steps", type=int, default=26, help="N per period along the branch")
-    ap.add_argument("--bracket", type=float, nargs=2, default=[8.5, 10.0],
+    ap.add_argument("--bracket", type=float, nargs=2, default=[9.2, 9.3],
                     help="speeds below / above the Hopf point at N, m/s")
     ap.add_argument("--dt-guess", type=float, default=1.5e-3, help="T / N at the Hopf point, s")
     ap.add_argument("--lattice-bracket", type=float, nargs=2, default=[9.1, 9.3])
@@ -65,11 +98,23 @@ def main() -> None:
     ap.add_argument("--floquet-every", type=int, default=1)
     ap.add_argument("--orbits", type=Path, default=Path("docs/data/large_amplitude_orbits2d.json"))
     ap.add_argument("--out", type=Path, default=Path("docs/data/large_amplitude_branch2d.json"))
+    ap.add_argument("--flag-mass-ratio", type=float, default=None,
+                    help="the bare 2D flag of docs/flag_2d_nonlinear.md at this M* instead")
+    ap.add_argument("--compare-only", action="store_true",
+                    help="redo only the comparison with the orbits in --out")
     args = ap.parse_args()
-    case = _case(args.panels)
+    if args.compare_only:
+        out = json.loads(args.out.read_text())
+        out["orbits_comparison"] = _compare(out["branch"], args.orbits, args.steps, args.rows)
+        args.out.write_text(json.dumps(out, indent=1, default=float))
+        print(json.dumps(out["orbits_comparison"], indent=1))
+        return
+    case = _case(args.panels, args.flag_mass_ratio)
     model = Model2D(case, args.rows)
     log = lambda s: print(s, flush=True)  # noqa: E731
-    out: dict = {"meta": {"case": f"Case() 2D lattice, {args.panels} panels, forces at the "
+    name = "Case()" if args.flag_mass_ratio is None else (
+        f"bare flag (Case(), support.length = 0) at M* = {args.flag_mass_ratio:g}")
+    out: dict = {"meta": {"case": f"{name} 2D lattice, {args.panels} panels, forces at the "
                                   f"vortices, prescribed wake of {args.rows} rows, "
                                   f"{case.model.modes} Ritz coordinates",
                           "steps_per_period": args.steps,
@@ -98,21 +143,9 @@ def main() -> None:
     out["branch"] = br.to_dict()
     out["branch"]["wall_s"] = br.wall_s
     save()
-    # the orbits of the orbits page (same rows, N = 26, dt = T / N)
+    # the orbits of the orbits page (same rows; at equal dt only if N is the branch's)
     if args.orbits.exists():
-        cmp = []
-        for r in json.loads(args.orbits.read_text())["results"]:
-            o = r["orbit"]
-            if o["steps_per_period"] != args.steps or o.get("rows", args.rows) != args.rows:
-                continue
-            row = {"speed_m_s": r["speed_m_s"], "orbit_rms_tip_w_over_l": o["rms_tip_w_over_l"],
-                   "orbit_frequency_hz": o["frequency_hz"]}
-            for key in ("rms_tip_w_over_l", "frequency_hz"):
-                v = _interp(out["branch"]["branch"], r["speed_m_s"], key)
-                row[f"branch_{key}"] = v
-                row[f"{key}_rel_diff"] = None if v is None else v / o[key] - 1.0
-            cmp.append(row)
-        out["orbits_comparison"] = cmp
+        out["orbits_comparison"] = _compare(out["branch"], args.orbits, args.steps, args.rows)
         save()
     # the lattice's own step and the linear analysis of the same lattice
     t1 = time.perf_counter()
