@@ -10,7 +10,9 @@ forces at the vortices, prescribed wake of ``--rows`` vortices, 3 Ritz coordinat
 3. the Hopf point of the march at the lattice's dt = dx / U, against the linear discrete-time
    flutter speed of the same lattice (``run_flutter`` with ``lattice.wake_rows = rows + 1``
    and a vanishing last-row relaxation: the same wake of fixed size);
-4. the branch against the orbits of docs/data/large_amplitude_orbits2d.json (same rows and N).
+4. the branch against the orbits of docs/data/large_amplitude_orbits2d.json (at equal dt
+   where their N is the branch's; ``--compare-only --reshoot 13`` shoots a stored orbit again
+   at the branch's N).
 
 Writes docs/data/large_amplitude_branch2d.json (or ``--out``) after every point.
 
@@ -26,8 +28,11 @@ from pathlib import Path
 
 import numpy as np
 
+from flagflutter.aero.nonlinear.sheet2d import WakeOptions
 from flagflutter.case import Case, case_with
 from flagflutter.large_amplitude.branch2d import Model2D, branch_2d, hopf_2d
+from flagflutter.large_amplitude.march2d import Stepper2D
+from flagflutter.large_amplitude.periodic2d import periodic_orbit_2d
 from flagflutter.linear.flutter import run_flutter
 
 AMPLITUDES = [0.004, 0.008, 0.016, 0.024, 0.032, 0.040, 0.048, 0.056, 0.064, 0.072, 0.080]
@@ -82,6 +87,23 @@ def _compare(branch: dict, orbits: Path, steps: int, rows: int) -> list[dict]:
     return cmp
 
 
+def _orbit_at_steps(case: Case, orbits: Path, speed: float, steps: int, rows: int) -> dict:
+    """The stored orbit at ``speed`` shot again at the branch's N (from its own state, after
+    the re-spacing march of ``periodic_orbit_2d``): an equal-dt point for the comparison."""
+    o = next(r["orbit"] for r in json.loads(orbits.read_text())["results"]
+             if r["speed_m_s"] == speed)
+    st = Stepper2D(case, speed, wake=WakeOptions(rows=rows), tol=1e-12).with_dt(
+        o["period_s"] / o["steps_per_period"])
+    t0 = time.perf_counter()
+    orb = periodic_orbit_2d(case, speed, st.unpack(np.array(o["x"])), o["period_s"],
+                            rows=rows, steps=steps, multipliers=0)
+    return {"speed_m_s": speed, "steps_per_period": steps, "period_s": orb.period_s,
+            "frequency_hz": orb.frequency_hz, "rms_tip_w_over_l": orb.rms_tip_w_over_l,
+            "peak_tip_w_over_l": orb.peak_tip_w_over_l, "residual": orb.residual,
+            "flow_evaluations": orb.info["flow_evaluations"],
+            "wall_s": time.perf_counter() - t0}
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--panels", type=int, default=20)
@@ -102,10 +124,18 @@ def main() -> None:
                     help="the bare 2D flag of docs/flag_2d_nonlinear.md at this M* instead")
     ap.add_argument("--compare-only", action="store_true",
                     help="redo only the comparison with the orbits in --out")
+    ap.add_argument("--reshoot", type=float, nargs="*", default=[],
+                    help="with --compare-only: shoot these stored orbits again at --steps")
     args = ap.parse_args()
     if args.compare_only:
         out = json.loads(args.out.read_text())
         out["orbits_comparison"] = _compare(out["branch"], args.orbits, args.steps, args.rows)
+        for u in args.reshoot:
+            again = _orbit_at_steps(_case(args.panels), args.orbits, u, args.steps, args.rows)
+            row = next(r for r in out["orbits_comparison"] if r["speed_m_s"] == u)
+            row["orbit_at_branch_steps"] = again
+            for key in ("rms_tip_w_over_l", "frequency_hz"):
+                row[f"{key}_rel_diff_at_branch_steps"] = row[f"branch_{key}"] / again[key] - 1.0
         args.out.write_text(json.dumps(out, indent=1, default=float))
         print(json.dumps(out["orbits_comparison"], indent=1))
         return
