@@ -300,7 +300,7 @@ def continue_orbits(
     stop : callable, optional
         ``stop(point)`` -> a reason to stop, or None.
     floquet_every : int
-        Floquet multipliers at every this many points (0: never); the last point always.
+        Floquet multipliers at every this many points (0: never) and at the last amplitude.
     multipliers : int
         How many.
     tol, fd_step, max_newton, krylov_rtol, max_krylov
