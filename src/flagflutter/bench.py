@@ -55,16 +55,18 @@ QUICK_FINE_LATTICE = ["lattice.spanwise=10", "lattice.chordwise=60", "lattice.wa
 LA_SPEED_M_S = 30.0
 """Flow speed of the large-amplitude march, m/s (the issue's 30 m/s, above the onset)."""
 LA_DURATION_S = 0.1
-"""Simulated time of the large-amplitude march, s: 81 steps of dt = 6 dx / U on the paper's
+"""Simulated time of the large-amplitude march, s: 162 steps of dt = 3 dx / U on the paper's
 lattice, about two periods (``--quick``: :data:`LA_QUICK_DURATION_S`)."""
 LA_QUICK_DURATION_S = 0.02
 
-LA_OPTIONS = {"time_step_ratio": 6, "tol": 1e-4, "lumped_wake": 8, "frozen_geometry": True}
+LA_OPTIONS = {"time_step_ratio": 3, "tol": 1e-4, "lumped_wake": 8, "frozen_geometry": True}
 """The large-amplitude march's options in the bench (``run_bench(la_options=...)`` replaces
-them): dt = 6 dx / U, coupling tolerance 1e-4, the far wake lumped after 8 rows. On the paper's
-lattice at 30 m/s its limit cycle is within 0.14 % in r.m.s. and 0.36 % in frequency of
-dt = dx / U at tol = 1e-8 with the whole wake (docs/large_amplitude_speed.md): the setting the
-issue's target (5 s per simulated s) is measured with."""
+them): dt = 3 dx / U, coupling tolerance 1e-4, the far wake lumped after 8 rows, the
+coupling's corrections with the step's first lattice operators. On the paper's lattice at
+30 m/s its limit cycle is within 0.36 % in r.m.s. and 0.10 % in frequency of dt = dx / U at
+tol = 1e-8 with the whole wake (docs/large_amplitude_speed.md; the amplitude is first order in
+dt, so k = 6 is outside the issue's 0.5 %): the setting the issue's target (5 s per simulated
+s) is measured with."""
 
 
 @dataclass(frozen=True)

@@ -130,8 +130,8 @@ def lco(
     )] = None,
     time_step_ratio: Annotated[int | None, no_default(
         "Large-amplitude model, 3D: time step in units of dx / U, an integer (default 1, the "
-        "paper's lattice; k > 1 is k times fewer steps, frequency second order in dt: keep "
-        "~40 steps a period; docs/large_amplitude_speed.md)."
+        "paper's lattice; k > 1 is k times fewer steps, the amplitude first order in dt: "
+        "+0.17 % per unit of k on the paper's lattice; docs/large_amplitude_speed.md)."
     )] = None,
     tol: Annotated[float | None, no_default(
         "Large-amplitude model: the coupling's tolerance, the Newton correction of the "

@@ -108,9 +108,11 @@ multiples of that lattice's U_f (denser near U_f), variants (keys of
 :data:`flagflutter.report.large_amplitude_stage.VARIANTS`) and options passed to the march.
 
 The lattice (issue 14: within 2 % of the paper lattice's amplitude at 30 m/s): 30 x 4 with 30
-wake rows and dt = 2 dx / U (0.82 ms) gives an r.m.s. trailing-edge w/L of 0.16463 at 30 m/s,
-0.05 % below the paper's 60 x 5 lattice at dt = dx / U (0.16471), frequency 20.76 Hz against
-21.01 (-1.2 %; docs/large_amplitude_speed.md; both with the time-centred loads). The speed
+wake rows and dt = 2 dx / U (0.82 ms) gives an r.m.s. trailing-edge w/L of 0.16602 at 30 m/s,
+0.58 % above the paper's 60 x 5 lattice at dt = dx / U (0.16506), frequency 20.76 Hz against
+21.01 (-1.2 %; docs/data/large_amplitude_time_step_30x4.json and docs/large_amplitude_speed.md,
+whole-cycle r.m.s.: the values 0.16463 / 0.16471 given here before counted a sample twice a
+cycle). The speed
 list fits the full run's budget (5 minutes more on 2 cores): 9 runs of 3 s a variant. The
 coupling's corrections reuse each step's lattice operators (``frozen_geometry``: one lattice
 build a step instead of ~2.6; the cycle moves by ~2e-7 at the default tolerance,
