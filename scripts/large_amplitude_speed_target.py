@@ -12,8 +12,8 @@ row) and the fast one whose limit cycle the convergence studies of
 docs/large_amplitude_speed.md bound (60 x 5: k = 3, tol = 1e-4, lumped_wake = 8, the
 corrections with frozen lattice operators; 20 x 3: k = 1, the rest the same: the cycle's
 amplitude is first order in dt, +0.17 % per k on 60 x 5 and +0.7 % per k on 20 x 3). The
-1-minute load average is recorded before and after each run: on the 2-core machine, a load above 1 means the march
-shared its core. Results: docs/data/large_amplitude_speed_target.json.
+1-minute load average is recorded before and after each run: on the 2-core machine, a load
+above 1 means the march shared its core. Results: docs/data/large_amplitude_speed_target.json.
 
 Run:  python scripts/large_amplitude_speed_target.py          (about 1-2 minutes, quiet)
 """
