@@ -48,9 +48,10 @@ from scipy.optimize import brentq
 
 from flagflutter.case import Case, case_with
 from flagflutter.case.numbers import speed_scale
-from flagflutter.linear.eigen import newton_root
-from flagflutter.linear.flutter import refine_flutter, run_flutter
-from flagflutter.linear.system import AeroelasticModel, build_model
+from flagflutter.linear.flutter import run_flutter
+from flagflutter.linear.onset import max_growth, participation
+from flagflutter.linear.onset import refine_onset as refine
+from flagflutter.linear.system import build_model
 
 BARE_FLAG = {"support.length": 0.0, "plate.damping_ratio": 0.0}
 MASS_RATIOS = (0.05, 0.1, 0.2, 0.5, 1.0, 2.0, 5.0, 10.0, 20.0)
@@ -87,16 +88,6 @@ def flag_case(
     return case_with(base, **changes)
 
 
-def max_growth(model: AeroelasticModel, ustar: float) -> tuple[float, complex]:
-    """Largest Re(s*) over all eigenvalues of the full pencil at U* (wake pole z = 1 left out)."""
-    sysu = model.full(ustar / speed_scale(model.case))
-    z = sysu.eigenvalues()
-    z = z[(np.abs(z - 1.0) > 1e-9) & (np.abs(z) > 0.0)]
-    s = np.log(z) / sysu.dt * model.time_scale
-    k = int(np.argmax(s.real))
-    return float(s[k].real), complex(s[k])
-
-
 def survey(mstar: float, grid: np.ndarray = SURVEY_GRID, beyond: float = 6.0, **lattice) -> dict:
     """Dense stability survey: growth-rate sign changes on ``grid`` (up to ``beyond`` past the
     first onset), each refined by Brent's method."""
@@ -121,29 +112,6 @@ def survey(mstar: float, grid: np.ndarray = SURVEY_GRID, beyond: float = 6.0, **
             }
         )
     return {"mstar": mstar, "crossings": crossings}
-
-
-def refine(case: Case, ustar: float, s_star: complex) -> tuple[float, complex]:
-    """Secant correction of a flutter point on the wake-condensed exact model of ``case``.
-
-    (nan, nan) if the continuation fails (the branch left the neighbourhood of the guess).
-    """
-    model = build_model(case)
-    f, tau = speed_scale(case), model.time_scale
-    try:
-        u, s = refine_flutter(model.condensed, ustar / f, s_star / tau, tolerance=1e-6 * ustar / f)
-    except RuntimeError:
-        return math.nan, complex(math.nan, math.nan)
-    return u * f, s * tau
-
-
-def participation(case: Case, ustar: float, s_star: complex) -> np.ndarray:
-    """|q_i| / ||q|| of the flutter eigenvector (orthonormal cantilever modes)."""
-    model = build_model(case)
-    sysu = model.condensed(ustar / speed_scale(case))
-    root = newton_root(sysu, complex(np.exp(s_star / model.time_scale * sysu.dt)))
-    q = root.theta[model.n_modes :]
-    return np.abs(q) / np.linalg.norm(q)
 
 
 def convergence(mstar: float, start: dict, chordwise: tuple[int, ...]) -> dict:
