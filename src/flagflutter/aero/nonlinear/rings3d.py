@@ -513,13 +513,12 @@ class RingSheet3D:
             stations, corners, wake_corners, colloc, lattice_normal = geometry
             if operators is None:
                 aic, v_wake_c, v_wake_v = self._influence(geometry, wake_gamma)
-            else:
+                # the rows shed in the step, for their implicit velocities below
+                shed = np.ascontiguousarray(wake_corners[: self.rows_per_step, 0, ::2])
+            else:  # their velocities come from the operators' tables
                 lu = operators.lu
                 v_wake_c = operators.wake_velocity_colloc
                 v_wake_v = operators.wake_velocity_vortex
-            k = self.rows_per_step
-            if k > 1:
-                shed = np.ascontiguousarray(wake_corners[:k, 0, ::2])
         # exact relative normal velocity of the surface, at the half-span collocation points
         rel = np.repeat(u_inf[[0, 2]][None, :] - vsc, half, axis=0)  # (P, 2) in (x, z)
         nce = np.repeat(nc, half, axis=0)
