@@ -10,6 +10,7 @@ compared on the same discretisation. Writes docs/data/large_amplitude_orbits3d.j
 ``--out``), after each speed.
 
     nice python scripts/large_amplitude_orbits3d.py --speeds 29 30 32
+    nice python scripts/large_amplitude_orbits3d.py --method dense   # the dense Jacobian
     nice python scripts/large_amplitude_orbits3d.py --lattice 60x5 --k 6 --speeds 30 \\
         --start docs/data/large_amplitude_time_step.json --multipliers newton \\
         --out docs/data/large_amplitude_orbits3d_60x5.json --no-flutter
@@ -106,6 +107,8 @@ def main() -> None:
     ap.add_argument("--coupling-tol", type=float, default=1e-11)
     ap.add_argument("--no-flutter", action="store_true")
     ap.add_argument("--multipliers", default="orbit", choices=["orbit", "newton", "none"])
+    ap.add_argument("--method", default="newton-picard", choices=["newton-picard", "dense"])
+    ap.add_argument("--subspace", type=int, default=20, help="Newton-Picard's range size")
     ap.add_argument("--start", default="docs/data/large_amplitude_time_step_20x3.json")
     ap.add_argument("--out", type=Path, default=ROOT / "docs/data/large_amplitude_orbits3d.json")
     ap.add_argument("--multipliers-at-orbit", action="store_true",
@@ -121,7 +124,8 @@ def main() -> None:
                           "time_step_ratio": args.k, "coupling_tol": args.coupling_tol,
                           "settle_s": args.settle, "march_s": args.march,
                           "periods_compared": args.periods,
-                          "start": f"{args.start} start", "multipliers": args.multipliers},
+                          "start": f"{args.start} start", "multipliers": args.multipliers,
+                          "method": args.method, "subspace": args.subspace},
                  "results": []}
     if not args.no_flutter:
         t0 = time.perf_counter()
@@ -137,7 +141,8 @@ def main() -> None:
         print(f"{u} m/s settle: {st0}", flush=True)
         orb = periodic_orbit_3d(case, u, settle["state"], st0["period_s"],
                                 time_step_ratio=args.k, coupling_tol=args.coupling_tol,
-                                multipliers=args.multipliers,
+                                multipliers=args.multipliers, method=args.method,
+                                subspace=args.subspace,
                                 progress=lambda s: print("  ", s, flush=True))
         d = orb.to_dict()
         print(f"{u} m/s orbit: {d}", flush=True)

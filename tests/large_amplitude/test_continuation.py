@@ -6,6 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from flagflutter.errors import InputError
 from flagflutter.large_amplitude.continuation import (
     continue_orbits,
     criticality_fit,
@@ -111,6 +112,66 @@ def test_subcritical_branch_with_a_fold():
     for key in ("hopf_speed_m_s", "criticality", "fold_speeds_m_s", "branch"):
         assert key in d
     assert {"speed_m_s", "frequency_hz", "stable", "max_multiplier"} <= set(d["branch"][0])
+
+
+FAST = 40.0 + np.arange(30.0)  # z_j' = -c_j z_j + r^2: multipliers exp(-c_j T) < 1e-17
+
+
+def _family_with_fast(sigma: float):
+    """The normal form with 30 fast slaved coordinates: a 33-dimensional state whose
+    monodromy map has rank 3 (Newton-Picard's case)."""
+    rates = np.concatenate([[RATE], FAST])
+
+    def rhs(z, mu):
+        x, y, w = z[0], z[1], z[2:]
+        r2 = x * x + y * y
+        g = mu + sigma * r2 - r2 * r2
+        om = OMEGA + B * r2
+        return np.concatenate([[g * x - om * y, g * y + om * x], -rates * w + r2])
+
+    def flow(z, period, steps, u):
+        h, mu = period / steps, u - U0
+        for _ in range(steps):
+            k1 = rhs(z, mu)
+            k2 = rhs(z + 0.5 * h * k1, mu)
+            k3 = rhs(z + 0.5 * h * k2, mu)
+            k4 = rhs(z + h * k3, mu)
+            z = z + h / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
+        return z
+
+    return flow
+
+
+def test_newton_picard_continuation_through_the_fold():
+    """sigma = +1 with 30 fast coordinates, continued by Newton-Picard on a range of m = 6
+    (the map's rank is 3): the same closed-form branch as the Krylov solver's (speeds to
+    1e-6 m/s), the projected multipliers' stability on both sides of the fold, the fold at
+    U0 - 1/4 to 2e-4 m/s and c2 = -1 to 1e-5 (the reasons as in the test above); and a
+    solver that cannot take the 2D march's constraint refuses it by name."""
+    flow = _family_with_fast(1.0)
+    n = 2 + 1 + FAST.size
+    hopf = hopf_point(flow, lambda u, dt: np.zeros(n), bracket=(U0 - 0.3, U0 + 0.2),
+                      scale=lambda u: np.ones(n), steps=200, phase_index=1,
+                      amplitude_index=0, xtol=1e-9)
+    amps = [0.05, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0]
+    br = continue_orbits(flow, hopf, amps, scale=np.ones(n), phase_index=1,
+                         amplitude_index=0, multipliers=3, tol=1e-10, fd_step=1e-7,
+                         solver="newton-picard", subspace=6)
+    assert len(br.points) == len(amps)
+    for p in br.points:
+        a2 = p.amplitude**2
+        assert p.speed_m_s == pytest.approx(U0 - a2 + a2 * a2, abs=1e-6)
+        if abs(a2 - 0.5) > 0.05:
+            assert p.stable == (a2 > 0.5)
+    assert br.criticality == "subcritical"
+    assert br.speed_coefficient_m_s == pytest.approx(-1.0, abs=1e-5)
+    assert br.fold_speeds_m_s[0] == pytest.approx(U0 - 0.25, abs=2e-4)
+    with pytest.raises(InputError, match="solver"):
+        continue_orbits(flow, hopf, amps, scale=np.ones(n), phase_index=1, amplitude_index=0,
+                        solver="newton-picard", slaved=[2])
+    with pytest.raises(InputError, match="solver"):
+        continue_orbits(flow, hopf, amps, scale=np.ones(n), phase_index=1, amplitude_index=0,
+                        solver="picard")
 
 
 def test_fit_helpers():

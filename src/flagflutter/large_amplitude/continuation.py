@@ -50,6 +50,7 @@ from flagflutter.large_amplitude.hopf_march import (
     hopf_point,
     step_eigenvalues,
 )
+from flagflutter.large_amplitude.newton_picard import newton_picard, projected_multipliers
 from flagflutter.large_amplitude.shooting import PeriodicOrbit, floquet_multipliers
 
 __all__ = ["FlowFamily", "HopfPoint", "OrbitBranch", "OrbitPoint", "continue_orbits",
@@ -268,6 +269,9 @@ def continue_orbits(
     krylov_rtol: float = 1e-3,
     max_krylov: int = 40,
     halvings: int = 3,
+    solver: str = "krylov",
+    subspace: int = 20,
+    zero: Array | None = None,
     progress: Callable[[str], None] | None = None,
     on_point: Callable[[OrbitPoint], None] | None = None,
 ) -> OrbitBranch:
@@ -306,6 +310,19 @@ def continue_orbits(
     tol, fd_step, max_newton, krylov_rtol, max_krylov
         As in :func:`~flagflutter.large_amplitude.shooting.shoot`.
     halvings : int
+    solver : {"krylov", "newton-picard"}
+        Newton-GMRES on difference products (the 2D march), or Newton-Picard on the
+        monodromy map's range (:func:`~flagflutter.large_amplitude.newton_picard.
+        newton_picard`: for a map of small rank far from normal, the 3D march); with it the
+        multipliers are the projected ones at each orbit (``multipliers`` and
+        ``floquet_every`` then only say whether and how many are kept), the basis is carried
+        from point to point, and ``constrain``, ``slaved`` and ``precondition`` must be
+        left out.
+    subspace : int
+        Newton-Picard's range size.
+    zero : ndarray of bool, optional
+        Components the march does not read (Newton-Picard leaves them out of its random
+        directions).
     progress : callable, optional
         Gets one line per Newton step and per point.
     on_point : callable, optional
@@ -318,8 +335,15 @@ def continue_orbits(
     if hopf.steps is None:
         raise InputError("hopf: a branch needs the Hopf point at fixed steps per period "
                          "(hopf_point(..., steps=N))")
+    if solver not in ("krylov", "newton-picard"):
+        raise InputError(f"solver: must be one of 'krylov', 'newton-picard' (got {solver!r})")
+    if solver == "newton-picard" and (constrain is not None or len(slaved) or
+                                      precondition is not None):
+        raise InputError("solver: 'newton-picard' takes no constrain, slaved or "
+                         "precondition (a map with an invariant needs 'krylov')")
     t0 = time.perf_counter()
     n_steps = int(hopf.steps)
+    carried: dict = {"basis": None}
     s = np.asarray(scale, float)
     hold = constrain or _identity
     xs = hopf.x_star
@@ -375,6 +399,8 @@ def continue_orbits(
                 z = precondition(full)
                 return np.concatenate([z[free], [-full[phase_index], -full[amplitude_index]]])
 
+        if solver == "newton-picard":
+            return solve_picard(a, x0, t_guess, u_guess)
         y0 = np.concatenate([x0[free] / s[free], [t_guess / t_ref, u_guess / u_ref]])
         try:
             y, hist = _newton(residual, y0, tol=tol, max_newton=max_newton, fd_step=fd_step,
@@ -391,6 +417,41 @@ def continue_orbits(
                           frequency_hz=1.0 / float(period), x=x, residual=hist[-1],
                           newton_steps=len(hist) - 1, flow_evaluations=count[0] - before,
                           measures={} if measure is None else measure(x, period, n_steps, u))
+
+    def solve_picard(a: float, x0: Array, t_guess: float, u_guess: float
+                     ) -> OrbitPoint | None:
+        before = count[0]
+
+        def scaled(z: Array, lam: Array) -> Array:
+            count[0] += 1
+            return flow(z * s, float(lam[0]) * t_ref, n_steps, float(lam[1]) * u_ref) / s
+
+        want = bool(floquet_every)
+        try:
+            res = newton_picard(scaled, x0 / s, [t_guess / t_ref, u_guess / u_ref],
+                                held=[phase_index, amplitude_index], subspace=subspace,
+                                zero=zero, basis=carried["basis"], tol=tol, fd_step=fd_step,
+                                max_newton=max_newton, multipliers=want, progress=progress)
+        except Exception as exc:  # noqa: BLE001 - the march failed at the first residual
+            if progress is not None:
+                progress(f"  A {a:.6g}: the march failed ({exc})")
+            return None
+        if not res.converged:
+            return None
+        carried["basis"] = res.basis
+        x = res.z * s
+        period, u = float(res.lam[0]) * t_ref, float(res.lam[1]) * u_ref
+        extra: dict = {}
+        if want:
+            flo = projected_multipliers(res.basis, res.image)
+            extra = {"multipliers": flo["multipliers"][:multipliers], "stable": flo["stable"],
+                     "max_multiplier": flo["max_multiplier"]}
+        return OrbitPoint(amplitude=a, speed_m_s=u, period_s=period,
+                          frequency_hz=1.0 / period, x=x, residual=res.residual,
+                          newton_steps=len(res.history) - 1,
+                          flow_evaluations=count[0] - before,
+                          measures={} if measure is None else measure(x, period, n_steps, u),
+                          **extra)
 
     a_prev = 0.0
     queue = list(targets)
@@ -412,7 +473,7 @@ def continue_orbits(
         else:
             queue.pop(0)
         k = len(points)
-        if floquet_every and (k % floquet_every == 0 or not queue):
+        if solver == "krylov" and floquet_every and (k % floquet_every == 0 or not queue):
             orb = PeriodicOrbit(x=point.x, period=point.period_s, steps=n_steps,
                                 residual=point.residual, converged=True)
             u_pt = point.speed_m_s

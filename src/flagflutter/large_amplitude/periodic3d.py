@@ -57,6 +57,7 @@ from numpy.typing import NDArray
 from flagflutter.case import Case
 from flagflutter.errors import InputError
 from flagflutter.large_amplitude.common import one_blas_thread
+from flagflutter.large_amplitude.newton_picard import newton_picard, projected_multipliers
 from flagflutter.large_amplitude.shooting import (
     FlowMap,
     PeriodicOrbit,
@@ -230,6 +231,30 @@ class Orbit3D:
                 "phase_multiplier_distance": near, "multipliers_at": at, **self.info}
 
 
+def _shoot_picard(flow: FlowMap, x0: Array, period0: float, steps: int, *, scale: Array,
+                  phase_index: int, tol: float, max_newton: int, fd_step: float, zero: Array,
+                  subspace: int, multipliers: bool,
+                  progress: Callable[[str], None] | None) -> PeriodicOrbit:
+    """:func:`~flagflutter.large_amplitude.newton_picard.newton_picard` on (x / s, T / T0),
+    as a :class:`PeriodicOrbit` (its basis and image in ``info``)."""
+    s = np.asarray(scale, float)
+
+    def scaled(z: Array, lam: Array) -> Array:
+        return flow(z * s, float(lam[0]) * period0, steps) / s
+
+    res = newton_picard(scaled, np.asarray(x0, float) / s, [1.0], held=[phase_index],
+                        subspace=subspace, zero=zero, tol=tol, fd_step=fd_step,
+                        max_newton=max_newton, multipliers=multipliers, progress=progress)
+    n_mult = subspace if multipliers else 0
+    return PeriodicOrbit(x=res.z * s, period=float(res.lam[0]) * period0, steps=steps,
+                         residual=res.residual, converged=res.converged,
+                         history=res.history, flow_evaluations=res.marches,
+                         wall_s=res.wall_s,
+                         info={"newton_steps": len(res.history) - 1, "jacobians": res.builds,
+                               "basis": res.basis, "image": res.image, "tail": res.tail,
+                               "multiplier_marches": n_mult})
+
+
 @one_blas_thread
 def periodic_orbit_3d(
     case: Case,
@@ -244,6 +269,8 @@ def periodic_orbit_3d(
     fd_step: float = 1e-6,
     max_newton: int = 8,
     multipliers: str = "orbit",
+    method: str = "newton-picard",
+    subspace: int = 20,
     progress: Callable[[str], None] | None = None,
     **stepper_options,
 ) -> Orbit3D:
@@ -271,9 +298,16 @@ def periodic_orbit_3d(
         Difference step, scaled.
     max_newton : int
     multipliers : {"orbit", "newton", "none"}
-        The Floquet multipliers from the monodromy matrix rebuilt at the orbit (one more march
-        a column), from the last Newton Jacobian's (at the iterate where it was built: no
+        The Floquet multipliers from the monodromy map at the orbit (dense: one more march a
+        column; Newton-Picard: the projected V^T M V with M V rebuilt there, ``subspace``
+        marches), from the last Newton Jacobian's (at the iterate where it was built: no
         marches, an error of the order of that iterate's residual), or none.
+    method : {"newton-picard", "dense"}
+        Newton-Picard on the monodromy map's range (:mod:`~flagflutter.large_amplitude.
+        newton_picard`: about 2 ``subspace`` + 4 a Newton step marches), or Newton with the
+        dense difference Jacobian (one march a column: 286 on 20 x 3, 1086 on 60 x 5).
+    subspace : int
+        Newton-Picard's range finder size (the map's rank is about 8 on 20 x 3).
     progress : callable, optional
     **stepper_options
         Passed to :class:`Stepper3D` (``aerodynamics``, ``structure``, ``interface``, ...).
@@ -289,6 +323,8 @@ def periodic_orbit_3d(
     if multipliers not in ("orbit", "newton", "none"):
         raise InputError("multipliers: must be one of 'orbit', 'newton', 'none' "
                          f"(got {multipliers!r})")
+    if method not in ("newton-picard", "dense"):
+        raise InputError(f"method: must be one of 'newton-picard', 'dense' (got {method!r})")
     stepper = Stepper3D(case, speed, time_step_ratio=time_step_ratio, tol=coupling_tol,
                         **stepper_options)
     n_steps = int(steps) if steps is not None else max(4, int(round(period / stepper.dt)))
@@ -304,15 +340,25 @@ def periodic_orbit_3d(
     skip = np.zeros(stepper.size, dtype=bool)
     skip[body] = True  # never read: zero columns
     phase_index = stepper.n  # p_1
-    orbit = shoot_dense(flow, st.pack(start), period, n_steps, scale=scale,
-                        phase_index=phase_index, tol=tol, max_newton=max_newton,
-                        fd_step=fd_step, zero=skip, progress=progress)
+    if method == "dense":
+        orbit = shoot_dense(flow, st.pack(start), period, n_steps, scale=scale,
+                            phase_index=phase_index, tol=tol, max_newton=max_newton,
+                            fd_step=fd_step, zero=skip, progress=progress)
+    else:
+        orbit = _shoot_picard(flow, st.pack(start), period, n_steps, scale=scale,
+                              phase_index=phase_index, tol=tol, max_newton=max_newton,
+                              fd_step=fd_step, zero=skip, subspace=subspace,
+                              multipliers=multipliers != "none", progress=progress)
     shooting = dict(counter)
     w, _ = march_tip_history(stepper.with_dt(orbit.period / n_steps), st.unpack(orbit.x),
                              n_steps)
     w = w[:-1]
     flo = None
-    if multipliers == "newton":
+    if method == "newton-picard" and multipliers != "none":
+        flo = projected_multipliers(orbit.info["basis"], orbit.info["image"])
+        flo.update(flow_evaluations=orbit.info["multiplier_marches"], wall_s=0.0,
+                   at=f"orbit (projected on the range, m = {subspace})")
+    elif multipliers == "newton":
         flo = multipliers_of(orbit.info["monodromy"], k=8)
         flo.update(flow_evaluations=0, wall_s=0.0, monodromy=orbit.info["monodromy"],
                    at="last Newton Jacobian")
@@ -327,16 +373,20 @@ def periodic_orbit_3d(
         flo["monodromy"] = mono
         flo["at"] = "orbit"
     wall = time.perf_counter() - t0
-    info = {"newton_history": orbit.history, "newton_steps": orbit.info["newton_steps"],
-            "jacobians": orbit.info["jacobians"],
-            "shooting_marches": shooting.get("marches", 0),
+    info = {"method": method, "newton_history": orbit.history,
+            "newton_steps": orbit.info["newton_steps"], "jacobians": orbit.info["jacobians"],
+            "shooting_marches": shooting.get("marches", 0)
+            - orbit.info.get("multiplier_marches", 0),
             "floquet_marches": 0 if flo is None else flo["flow_evaluations"],
             "marches": counter.get("marches", 0), "steps_marched": counter.get("steps", 0),
             "coupling_iterations_per_step": counter.get("coupling_iterations", 0)
             / max(1, counter.get("steps", 0)),
             "shooting_wall_s": orbit.wall_s,
             "floquet_wall_s": None if flo is None else flo["wall_s"], "wall_s": wall,
-            "state_size": stepper.size, "columns_marched": int(np.sum(~skip)),
+            "state_size": stepper.size,
+            "columns_marched": int(np.sum(~skip)) if method == "dense" else None,
+            "subspace": subspace if method == "newton-picard" else None,
+            "range_tail": orbit.info.get("tail"),
             "coupling_tol": coupling_tol, "time_step_ratio": time_step_ratio,
             "load_average": [load0, os.getloadavg()[0]]}
     return Orbit3D(

@@ -1,0 +1,167 @@
+"""The 3D large-amplitude model's branch of limit cycles from its Hopf point (issue 15).
+
+The paper's plate and support on a 3D lattice (``--lattice``, wake rows = chordwise panels,
+relaxation 0.992 of the last row), 3 Ritz coordinates, the exact plate in the lattice that
+follows it (``Stepper3D``), k = ``--k`` wake rows a step:
+
+1. the linear discrete-time flutter speed of the same lattice (``run_flutter``) and the
+   march's own Hopf point at its step dt = k dx / U (equal for k = 1: the same lattice);
+2. the Hopf point at N = ``--steps`` per period (default round(T_h / dt_h): the branch
+   starts at the lattice's own step), dt = T / N along the branch;
+3. the branch, continued in a_1 at the section p_1 = 0 by Newton-Picard, with the projected
+   Floquet multipliers at every orbit, folds and the criticality (stops above
+   ``--max-speed`` or at a trailing-edge peak above ``--max-peak``);
+4. ``--check-speeds``: at those speeds, a long march at the branch's dt (T / N at the
+   interpolated branch point) from the branch's orbit perturbed, its cycle over the last
+   periods against the branch (amplitude and frequency), and the decay of the perturbation
+   per period against the leading non-phase multiplier.
+
+Writes ``--out`` (default docs/data/large_amplitude_branch3d.json) after every point.
+
+    nice python scripts/large_amplitude_branch3d.py                       # 20 x 3
+    nice python scripts/large_amplitude_branch3d.py --lattice 60x5 \\
+        --out docs/data/large_amplitude_branch3d_60x5.json
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import time
+from pathlib import Path
+
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+
+import numpy as np  # noqa: E402
+
+from flagflutter.case import Case, case_with  # noqa: E402
+from flagflutter.large_amplitude.branch3d import Model3D, branch_3d, hopf_3d  # noqa: E402
+from flagflutter.large_amplitude.periodic2d import march_cycle_statistics  # noqa: E402
+from flagflutter.linear.flutter import run_flutter  # noqa: E402
+
+AMPLITUDES = [0.005, 0.01, 0.02, 0.03, 0.04, 0.05, 0.06, 0.07, 0.08, 0.09, 0.10, 0.11, 0.12,
+              0.13, 0.14, 0.15, 0.16, 0.17, 0.18, 0.19, 0.20, 0.22, 0.24, 0.26]
+
+
+def _case(lattice: str) -> Case:
+    n, m = (int(v) for v in lattice.split("x"))
+    return case_with(Case(), **{"lattice.chordwise": n, "lattice.spanwise": m,
+                                "lattice.wake_rows": n})
+
+
+def _check(model: Model3D, point: dict, steps: int, periods: int, size: float) -> dict:
+    """A march of ``periods`` periods at the point's dt from its orbit perturbed by ``size``
+    (scaled, random): its cycle over the last third against the orbit, and the decay of the
+    period-to-period change (the phase multiplier's neutral part cancels in the difference)."""
+    u, period = point["speed_m_s"], point["period_s"]
+    st = model.stepper(u, period / steps)
+    x = np.array(point["x"])
+    s = st.scale()
+    rng = np.random.default_rng(1)
+    xp = x + size * s * rng.standard_normal(x.size) * ~model.zero
+    state = st.unpack(xp)
+    cpl = st.coupling(state)
+    w, sections = [], [st.pack(state)]
+    t0 = time.perf_counter()
+    for _ in range(periods):
+        for _ in range(steps):
+            w.append(float(st.tip(state.a)[1]))
+            state = st.step(state, cpl)
+        sections.append(st.pack(state))
+    w.append(float(st.tip(state.a)[1]))
+    w = np.array(w)
+    t = np.arange(w.size) * period / steps
+    last = w[-(periods // 3) * steps - 1:]
+    cyc = march_cycle_statistics(t[-last.size:], last, max(2, periods // 3 - 1))
+    d = [np.max(np.abs((sections[i + 1] - sections[i]) / s)) for i in range(periods)]
+    ratios = [d[i + 1] / d[i] for i in range(len(d) - 1) if d[i] > 0]
+    return {"speed_m_s": u, "periods": periods, "perturbation": size,
+            "march": cyc, "rms_rel_diff": cyc["rms_tip_w_over_l"] / point["rms_tip_w_over_l"] - 1,
+            "frequency_rel_diff": cyc["frequency_hz"] / point["frequency_hz"] - 1,
+            "change_per_period": d, "decay_ratios": ratios,
+            "max_multiplier": point["max_multiplier"], "wall_s": time.perf_counter() - t0}
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--lattice", default="20x3")
+    ap.add_argument("--k", type=int, default=1, help="time_step_ratio")
+    ap.add_argument("--bracket", type=float, nargs=2, default=[27.0, 28.5],
+                    help="speeds below / above the Hopf point, m/s")
+    ap.add_argument("--steps", type=int, default=None, help="N per period along the branch")
+    ap.add_argument("--amplitudes", type=float, nargs="+", default=AMPLITUDES)
+    ap.add_argument("--max-speed", type=float, default=36.0)
+    ap.add_argument("--max-peak", type=float, default=0.45)
+    ap.add_argument("--subspace", type=int, default=20)
+    ap.add_argument("--hopf-method", default="dense", choices=["dense", "arnoldi"])
+    ap.add_argument("--check-speeds", type=float, nargs="*", default=[29.0, 30.0, 32.0])
+    ap.add_argument("--check-periods", type=int, default=60)
+    ap.add_argument("--coupling-tol", type=float, default=1e-11)
+    ap.add_argument("--out", type=Path, default=Path("docs/data/large_amplitude_branch3d.json"))
+    args = ap.parse_args()
+    case = _case(args.lattice)
+    model = Model3D(case, time_step_ratio=args.k, coupling_tol=args.coupling_tol)
+    log = lambda s: print(s, flush=True)  # noqa: E731
+    out: dict = {"meta": {"case": f"Case() with lattice {args.lattice}, wake_rows = chordwise, "
+                                  f"{case.model.modes} Ritz coordinates, exact plate in the "
+                                  "lattice that follows it",
+                          "time_step_ratio": args.k, "coupling_tol": args.coupling_tol,
+                          "subspace": args.subspace,
+                          "amplitude": "a_1 at the section p_1 = 0 (t = 0)",
+                          "dt_convention": "dt = T / N, N fixed along the branch",
+                          "load_average_start": os.getloadavg()[0]}}
+
+    def save() -> None:
+        args.out.write_text(json.dumps(out, indent=1, default=float) + "\n")
+
+    t0 = time.perf_counter()
+    fl = run_flutter(case, speed_range=(20.0, 36.0), points=17, tolerance=1e-7)
+    out["linear_flutter"] = {"speed_m_s": fl.flutter_speed_m_s,
+                             "frequency_hz": fl.flutter_frequency_hz,
+                             "wall_s": time.perf_counter() - t0}
+    log(f"linear flutter {out['linear_flutter']}")
+    t1 = time.perf_counter()
+    lat = hopf_3d(model, tuple(args.bracket), xtol=1e-7, method=args.hopf_method, progress=log)
+    out["hopf_lattice_dt"] = lat.to_dict()
+    out["hopf_lattice_dt"]["minus_linear_m_s"] = lat.speed_m_s - fl.flutter_speed_m_s
+    save()
+    steps = args.steps or int(round(1.0 / (lat.frequency_hz * lat.dt_s)))
+    hopf = hopf_3d(model, tuple(args.bracket), steps=steps, dt_guess=lat.dt_s, xtol=1e-7,
+                   method=args.hopf_method, progress=log)
+    out["hopf_fixed_steps"] = hopf.to_dict()
+    out["meta"]["hopf_wall_s"] = time.perf_counter() - t1
+    save()
+    pts: list = []
+
+    def on_point(p) -> None:
+        d = p.to_dict()
+        d["x"] = p.x.tolist()
+        pts.append(d)
+        out["branch_so_far"] = pts
+        save()
+
+    t2 = time.perf_counter()
+    br = branch_3d(model, hopf, args.amplitudes, max_speed=args.max_speed,
+                   max_peak=args.max_peak, subspace=args.subspace, progress=log,
+                   on_point=on_point)
+    out.pop("branch_so_far", None)
+    out["branch"] = br.to_dict()
+    for d, p in zip(out["branch"]["branch"], pts, strict=True):
+        d["x"] = p["x"]
+    out["meta"]["branch_wall_s"] = time.perf_counter() - t2
+    out["meta"]["load_average_end"] = os.getloadavg()[0]
+    save()
+    checks = []
+    for u in args.check_speeds:
+        near = min(out["branch"]["branch"], key=lambda p: abs(p["speed_m_s"] - u))
+        checks.append(_check(model, near, steps, args.check_periods, 1e-3))
+        log(json.dumps({k: v for k, v in checks[-1].items()
+                        if k not in ("change_per_period",)}, default=float))
+        out["march_checks"] = checks
+        save()
+    log(json.dumps({k: v for k, v in out.items() if k != "branch"}, default=float)[:2000])
+
+
+if __name__ == "__main__":
+    main()

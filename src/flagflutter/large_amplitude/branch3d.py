@@ -1,0 +1,189 @@
+"""The 3D large-amplitude model's Hopf point and branch of limit cycles (issue 15, item 2).
+
+The 3D march (:class:`~flagflutter.large_amplitude.stepper3d.Stepper3D`: the exact plate in the
+vortex-ring lattice that follows it, prescribed wake) as a flow family ``flow(x, T, N, U)`` for
+the generic continuation of :mod:`flagflutter.large_amplitude.continuation`, solved by
+Newton-Picard (:mod:`flagflutter.large_amplitude.newton_picard`: the period map's monodromy
+matrix has a small range, docs/large_amplitude_orbits.md, and Newton-GMRES stalls on it).
+
+* **The fixed point** at (U, dt): the plate flat (or at its rest shape ``rest``, marched to
+  its steady state), no circulation, the wake laid along the flow at the rows' spacing U dt / k.
+* **Inert components** at the flat fixed point (the step map's Jacobian is block-triangular
+  there): the body's stations (never read by a step) and the wake's stations (zero strength
+  there). Along a branch the body's stations are left out of Newton-Picard's directions.
+* **The section** p_1 = 0 (the first Ritz momentum) and the amplitude A = a_1 there: A > 0 is
+  the crossing where a_1 is largest.
+* **Measures**: the trailing edge's w / L over the period, r.m.s. and peak (N samples).
+
+Time step along the branch: N steps per period fixed, dt = T / N, as in 2D (the cycle's
+amplitude is first order in dt, docs/large_amplitude_speed.md: the branch is the march's at
+dt = T / N; the Hopf point at dt = dx / U, ``steps=None``, is the one to compare with the
+linear discrete-time flutter analysis of the same lattice).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+
+import numpy as np
+from numpy.typing import NDArray
+
+from flagflutter.case import Case
+from flagflutter.errors import InputError
+from flagflutter.large_amplitude.common import one_blas_thread
+from flagflutter.large_amplitude.continuation import (
+    FlowFamily,
+    HopfPoint,
+    OrbitBranch,
+    OrbitPoint,
+    continue_orbits,
+    hopf_point,
+)
+from flagflutter.large_amplitude.periodic3d import station_indices
+from flagflutter.large_amplitude.stepper3d import Stepper3D
+
+__all__ = ["Model3D", "branch_3d", "hopf_3d"]
+
+Array = NDArray[np.float64]
+
+
+class Model3D:
+    """The 3D march of ``case`` as a flow family.
+
+    Parameters
+    ----------
+    case : Case
+        Its lattice (``lattice.chordwise`` x ``lattice.spanwise``, ``lattice.wake_rows``) and
+        plate; the wake must be prescribed.
+    time_step_ratio : int
+        k = U dt / dx at the lattice's own step (k wake rows shed a step).
+    coupling_tol : float
+        The step's coupling tolerance (far below the difference steps, 1e-6).
+    **stepper_options
+        Passed to :class:`Stepper3D` (``aerodynamics``, ``structure``, ``interface``,
+        ``rest``, ``lumped_wake`` is not one: the far wake must be whole here).
+    """
+
+    def __init__(self, case: Case, *, time_step_ratio: int = 1, coupling_tol: float = 1e-11,
+                 **stepper_options) -> None:
+        if not (isinstance(time_step_ratio, int | np.integer) and time_step_ratio >= 1):
+            raise InputError(f"time_step_ratio: must be an integer >= 1 (got {time_step_ratio!r})")
+        if not (0.0 < coupling_tol < 1e-6):
+            raise InputError(f"coupling_tol: must be in (0, 1e-6) (got {coupling_tol!r})")
+        self.case, self.k, self.coupling_tol = case, int(time_step_ratio), float(coupling_tol)
+        self.options = dict(stepper_options)
+        self._cache: dict[tuple[float, float], Stepper3D] = {}
+        self.base = self.stepper(10.0, None)
+        if self.base.sheet.wake.free:
+            raise InputError("wake.free: the 3D branches need the prescribed wake (got True)")
+        self.n = self.base.n
+        self.phase_index, self.amplitude_index = self.n, 0  # p_1 = 0 at t = 0; A = a_1
+        self.dx = self.base.plate.dx
+        wake, body = station_indices(self.base)
+        self.inert = np.concatenate([wake, body])
+        self.zero = np.zeros(self.base.size, dtype=bool)
+        self.zero[body] = True
+
+    def stepper(self, speed: float, dt: float | None) -> Stepper3D:
+        """The step at (U, dt) (dt None: k dx / U), cached."""
+        key = (float(speed), float("nan") if dt is None else float(dt))
+        st = self._cache.get(key)
+        if st is None:
+            if len(self._cache) > 16:
+                self._cache.clear()
+            st = self._cache[key] = Stepper3D(
+                self.case, speed, time_step_ratio=self.k, tol=self.coupling_tol,
+                time_step=dt, **self.options)
+        return st
+
+    @property
+    def flow(self) -> FlowFamily:
+        """``flow(x, T, N, U)``: N steps of dt = T / N at U from the packed x, with a fresh
+        coupling memory (a function of x alone)."""
+        def flow(x: Array, period: float, steps: int, speed: float) -> Array:
+            st = self.stepper(speed, period / steps)
+            state = st.unpack(x)
+            cpl = st.coupling(state)
+            for _ in range(steps):
+                state = st.step(state, cpl)
+            return st.pack(state)
+
+        return flow
+
+    def fixed_point(self, speed: float, dt: float) -> Array:
+        """The steady state at (U, dt): the plate at rest (flat, or its rest shape marched
+        W / k + 200 steps towards its static deflection), no circulation on the flat plate,
+        the wake along the flow."""
+        st = self.stepper(speed, dt)
+        state = st.start(np.zeros(self.n), np.zeros(self.n))
+        cpl = st.coupling(state)
+        rows = st.sheet.wake_rows
+        extra = 0 if st.rest is None or not np.any(st.rest) else 200
+        for _ in range(-(-rows // self.k) + extra):
+            state = st.step(state, cpl)
+        return st.pack(state)
+
+    def scale(self, speed: float) -> Array:
+        """``Stepper3D.scale`` at U."""
+        return self.stepper(speed, None).scale()
+
+    def measure(self, x: Array, period: float, steps: int, speed: float) -> dict:
+        """Trailing-edge w / L over the period: r.m.s. and peak (N samples)."""
+        st = self.stepper(speed, period / steps)
+        state = st.unpack(x)
+        cpl = st.coupling(state)
+        w = np.empty(steps)
+        for i in range(steps):
+            w[i] = float(st.tip(state.a)[1])
+            state = st.step(state, cpl)
+        return {"rms_tip_w_over_l": float(np.sqrt(np.mean(w**2))),
+                "peak_tip_w_over_l": float(np.max(np.abs(w)))}
+
+
+@one_blas_thread
+def hopf_3d(model: Model3D, bracket: tuple[float, float], *, steps: int | None = None,
+            xtol: float = 1e-5, dt_guess: float | None = None, method: str = "dense",
+            progress: Callable[[str], None] | None = None) -> HopfPoint:
+    """The 3D march's Hopf point: at the lattice's dt = k dx / U (``steps`` None: with k = 1
+    the linear discrete-time flutter analysis's convention) or at dt = T / N (a branch's
+    start). The step map is linearised on the components that are not inert (dense central
+    differences: 2 steps a column, or Arnoldi)."""
+    dt_rule = None if steps is not None else (lambda u: model.k * model.dx / u)
+    return hopf_point(model.flow, model.fixed_point, bracket=bracket, scale=model.scale,
+                      dt_of_speed=dt_rule, steps=steps,
+                      dt_guess=None if steps is None else dt_guess
+                      or model.k * model.dx / bracket[0],
+                      inert=model.inert, phase_index=model.phase_index,
+                      amplitude_index=model.amplitude_index, xtol=xtol, method=method,
+                      progress=progress)
+
+
+@one_blas_thread
+def branch_3d(model: Model3D, hopf: HopfPoint, amplitudes: Sequence[float], *,
+              max_speed: float | None = None, max_peak: float | None = None,
+              subspace: int = 20, multipliers: int = 8, tol: float = 1e-8,
+              max_newton: int = 10, progress: Callable[[str], None] | None = None,
+              on_point: Callable[[OrbitPoint], None] | None = None) -> OrbitBranch:
+    """The branch of limit cycles from ``hopf`` (at fixed N = ``hopf.steps``) in the amplitude
+    a_1 at the section p_1 = 0, by Newton-Picard with the projected Floquet multipliers at
+    every orbit; stops above ``max_speed`` or when the trailing edge's peak w / L exceeds
+    ``max_peak``. Criticality from the trailing-edge r.m.s."""
+    if hopf.steps is None:
+        raise InputError("hopf: a branch needs the Hopf point at fixed steps per period "
+                         "(hopf_3d(..., steps=N))")
+    if int(hopf.steps) * model.k < model.base.sheet.wake_rows:
+        raise InputError(f"hopf.steps: a period must shed the whole wake, steps * k >= "
+                         f"{model.base.sheet.wake_rows} (got {hopf.steps} * {model.k})")
+
+    def stop(p: OrbitPoint) -> str | None:
+        if max_peak is not None and p.measures["peak_tip_w_over_l"] > max_peak:
+            return f"trailing-edge peak w/L above {max_peak:g}"
+        return None
+
+    return continue_orbits(
+        model.flow, hopf, amplitudes, scale=model.scale(hopf.speed_m_s),
+        phase_index=model.phase_index, amplitude_index=model.amplitude_index,
+        measure=model.measure, criticality_measure="rms_tip_w_over_l", max_speed=max_speed,
+        stop=stop, floquet_every=1, multipliers=multipliers, tol=tol, max_newton=max_newton,
+        solver="newton-picard", subspace=subspace, zero=model.zero, progress=progress,
+        on_point=on_point)
