@@ -21,6 +21,8 @@ Writes ``--out`` (default docs/data/large_amplitude_branch3d.json) after every p
     nice python scripts/large_amplitude_branch3d.py                       # 20 x 3
     nice python scripts/large_amplitude_branch3d.py --lattice 60x5 \\
         --out docs/data/large_amplitude_branch3d_60x5.json
+    nice python scripts/large_amplitude_branch3d.py --defect 1 0.03 --max-speed 34 \\
+        --check-speeds --out docs/data/large_amplitude_branch3d_defect1_0.03.json
 """
 
 from __future__ import annotations
@@ -98,16 +100,31 @@ def main() -> None:
     ap.add_argument("--check-speeds", type=float, nargs="*", default=[29.0, 30.0, 32.0])
     ap.add_argument("--check-periods", type=int, default=60)
     ap.add_argument("--coupling-tol", type=float, default=1e-11)
+    ap.add_argument("--defect", type=float, nargs=2, default=None, metavar=("MODE", "DELTA"),
+                    help="a plate curved at rest: the stress-free shape is Ritz mode MODE "
+                         "(1-based) scaled to a trailing-edge w/L of DELTA")
     ap.add_argument("--out", type=Path, default=Path("docs/data/large_amplitude_branch3d.json"))
     args = ap.parse_args()
     case = _case(args.lattice)
-    model = Model3D(case, time_step_ratio=args.k, coupling_tol=args.coupling_tol)
+    options: dict = {}
+    if args.defect is not None:
+        probe = Model3D(case).base
+        mode, delta = int(args.defect[0]), float(args.defect[1])
+        e = np.zeros(probe.n)
+        e[mode - 1] = 1e-6
+        rest = np.zeros(probe.n)
+        rest[mode - 1] = delta / (float(probe.tip(e)[1]) / 1e-6)
+        options["rest"] = rest
+    model = Model3D(case, time_step_ratio=args.k, coupling_tol=args.coupling_tol, **options)
     log = lambda s: print(s, flush=True)  # noqa: E731
     out: dict = {"meta": {"case": f"Case() with lattice {args.lattice}, wake_rows = chordwise, "
                                   f"{case.model.modes} Ritz coordinates, exact plate in the "
                                   "lattice that follows it",
                           "time_step_ratio": args.k, "coupling_tol": args.coupling_tol,
                           "subspace": args.subspace,
+                          "defect": None if args.defect is None else {
+                              "mode": int(args.defect[0]), "trailing_edge_w_over_l":
+                              float(args.defect[1]), "rest": options["rest"].tolist()},
                           "amplitude": "a_1 at the section p_1 = 0 (t = 0)",
                           "dt_convention": "dt = T / N, N fixed along the branch",
                           "load_average_start": os.getloadavg()[0]}}
@@ -130,6 +147,7 @@ def main() -> None:
     hopf = hopf_3d(model, tuple(args.bracket), steps=steps, dt_guess=lat.dt_s, xtol=1e-7,
                    method=args.hopf_method, progress=log)
     out["hopf_fixed_steps"] = hopf.to_dict()
+    out["fixed_point_tip_w_over_l"] = float(model.base.tip(hopf.x_star[:model.n])[1])
     out["meta"]["hopf_wall_s"] = time.perf_counter() - t1
     save()
     pts: list = []

@@ -6,11 +6,14 @@ the generic continuation of :mod:`flagflutter.large_amplitude.continuation`, sol
 Newton-Picard (:mod:`flagflutter.large_amplitude.newton_picard`: the period map's monodromy
 matrix has a small range, docs/large_amplitude_orbits.md, and Newton-GMRES stalls on it).
 
-* **The fixed point** at (U, dt): the plate flat (or at its rest shape ``rest``, marched to
-  its steady state), no circulation, the wake laid along the flow at the rows' spacing U dt / k.
+* **The fixed point** at (U, dt): the plate flat, no circulation, the wake laid along the flow
+  at the rows' spacing U dt / k; or, for a plate curved at rest (``rest``: the stress-free
+  shape's Ritz coordinates, a flatness defect), its static deflection in the flow, found by
+  Newton-Picard on the march over 40 steps.
 * **Inert components** at the flat fixed point (the step map's Jacobian is block-triangular
   there): the body's stations (never read by a step) and the wake's stations (zero strength
-  there). Along a branch the body's stations are left out of Newton-Picard's directions.
+  there; not inert for a curved plate, whose wake carries its steady circulation). Along a
+  branch the body's stations are left out of Newton-Picard's directions.
 * **The section** p_1 = 0 (the first Ritz momentum) and the amplitude A = a_1 there: A > 0 is
   the crossing where a_1 is largest.
 * **Measures**: the trailing edge's w / L over the period, r.m.s. and peak (N samples).
@@ -39,6 +42,7 @@ from flagflutter.large_amplitude.continuation import (
     continue_orbits,
     hopf_point,
 )
+from flagflutter.large_amplitude.newton_picard import newton_picard
 from flagflutter.large_amplitude.periodic3d import station_indices
 from flagflutter.large_amplitude.stepper3d import Stepper3D
 
@@ -72,6 +76,10 @@ class Model3D:
             raise InputError(f"coupling_tol: must be in (0, 1e-6) (got {coupling_tol!r})")
         self.case, self.k, self.coupling_tol = case, int(time_step_ratio), float(coupling_tol)
         self.options = dict(stepper_options)
+        rest = self.options.get("rest")
+        if rest is not None and np.any(rest):
+            # loaded steady state: the coupling's test needs an absolute floor there
+            self.options.setdefault("velocity_floor", 1e-3)
         self._cache: dict[tuple[float, float], Stepper3D] = {}
         self.base = self.stepper(10.0, None)
         if self.base.sheet.wake.free:
@@ -80,9 +88,15 @@ class Model3D:
         self.phase_index, self.amplitude_index = self.n, 0  # p_1 = 0 at t = 0; A = a_1
         self.dx = self.base.plate.dx
         wake, body = station_indices(self.base)
-        self.inert = np.concatenate([wake, body])
+        self.curved = bool(np.any(self.base.rest))
+        # the wake's stations are inert only where its strengths vanish (the flat plate)
+        self.inert = body if self.curved else np.concatenate([wake, body])
         self.zero = np.zeros(self.base.size, dtype=bool)
         self.zero[body] = True
+        self._fixed: dict[tuple[float, float], Array] = {}
+        self.fixed_steps = max(40, -(-self.base.sheet.wake_rows // self.k) + 20)
+        self.fixed_subspace = 16
+        self.progress: Callable[[str], None] | None = None
 
     def stepper(self, speed: float, dt: float | None) -> Stepper3D:
         """The step at (U, dt) (dt None: k dx / U), cached."""
@@ -111,17 +125,40 @@ class Model3D:
         return flow
 
     def fixed_point(self, speed: float, dt: float) -> Array:
-        """The steady state at (U, dt): the plate at rest (flat, or its rest shape marched
-        W / k + 200 steps towards its static deflection), no circulation on the flat plate,
-        the wake along the flow."""
+        """The steady state at (U, dt): the plate flat, no circulation, the wake along the
+        flow (the flat plate: ceil(W / k) steps from rest lay the rows at U dt / k); or, for a
+        plate curved at rest, its static deflection in the flow with the lattice's steady
+        circulation: the fixed point of the march over ``fixed_steps`` steps (a map that
+        forgets the wake, of small range) by Newton-Picard from the rest shape, to 1e-10 (accepted
+        below 1e-7: the differences' noise floor, measured 4e-8 on 20 x 3)."""
+        key = (float(speed), float(dt))
+        if key in self._fixed:
+            return self._fixed[key].copy()
         st = self.stepper(speed, dt)
-        state = st.start(np.zeros(self.n), np.zeros(self.n))
+        a0 = st.rest.copy() if self.curved else np.zeros(self.n)
+        state = st.start(a0, np.zeros(self.n))
         cpl = st.coupling(state)
-        rows = st.sheet.wake_rows
-        extra = 0 if st.rest is None or not np.any(st.rest) else 200
-        for _ in range(-(-rows // self.k) + extra):
+        for _ in range(-(-st.sheet.wake_rows // self.k)):
             state = st.step(state, cpl)
-        return st.pack(state)
+        x = st.pack(state)
+        if self.curved:
+            s = st.scale()
+            m = self.fixed_steps
+
+            def over(z: Array, lam: Array) -> Array:
+                return self.flow(z * s, m * dt, m, speed) / s
+
+            res = newton_picard(over, x / s, [], held=[], subspace=self.fixed_subspace,
+                                zero=self.zero, tol=1e-10, fd_step=1e-6, max_newton=12,
+                                progress=self.progress)
+            if res.residual > 1e-7:
+                raise InputError(f"rest: no steady state found at {speed:g} m/s (residual "
+                                 f"{res.residual:.2e}); the plate may diverge statically")
+            x = res.z * s
+        if len(self._fixed) > 32:
+            self._fixed.clear()
+        self._fixed[key] = x.copy()
+        return x
 
     def scale(self, speed: float) -> Array:
         """``Stepper3D.scale`` at U."""

@@ -237,7 +237,9 @@ def newton_picard(
         q_r = r - v @ (v.T @ r)
         q_g = g - v @ (v.T @ g)
         mq_r = product(q_r, base, z)
-        mq_g = np.column_stack([product(q_g[:, j], base, z) for j in range(p)])
+        mq_g = np.empty((n, p))
+        for j in range(p):
+            mq_g[:, j] = product(q_g[:, j], base, z)
         m = v.shape[1]
         a = np.zeros((m + p, m + p))
         rhs = np.zeros(m + p)
@@ -257,7 +259,7 @@ def newton_picard(
             zt, lt = z + step * dz, lam + step * dlam
             try:
                 bt = march(zt, lt)
-            except (FloatingPointError, ArithmeticError, InputError, np.linalg.LinAlgError):
+            except (ArithmeticError, InputError, RuntimeError, np.linalg.LinAlgError):
                 step *= 0.5
                 continue
             rt = bt - zt

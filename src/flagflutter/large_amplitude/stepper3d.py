@@ -141,6 +141,12 @@ class Stepper3D:
         evaluation (``RingSheet3D.operators``) instead of rebuilding them at each iterate:
         an approximation (lever 19 of docs/large_amplitude_speed.md, with its convergence
         study). No effect on the planar lattice, whose operators are constant.
+    velocity_floor : float
+        The coupling accepts a correction below ``tol * max(|v_m|, |v|, velocity_floor)``
+        (Ritz velocities, 1 / tau). Default 0: purely relative. Near a loaded steady state
+        (a plate curved at rest: O(1) steady loads, |v| ~ 1e-6 in a difference product) a
+        relative test is below the loads' round-off and never met; a floor (e.g. 1e-3) makes
+        it an absolute 1e-3 tol there and leaves a cycle (|v| ~ 1) unchanged.
     """
 
     def __init__(self, case: Case, speed: float, *, aerodynamics: str = "nonlinear",
@@ -148,12 +154,13 @@ class Stepper3D:
                  wake: Wake3DOptions | None = None, time_step_ratio: int = 1,
                  centred_loads: bool = True, tol: float = 1e-8, max_coupling: int = 30,
                  jacobian_every: int = 100, time_step: float | None = None,
-                 frozen_geometry: bool = False) -> None:
+                 frozen_geometry: bool = False, velocity_floor: float = 0.0) -> None:
         self._args = (case, speed)
         self._kwargs = dict(aerodynamics=aerodynamics, structure=structure, interface=interface,
                             rest=rest, wake=wake, time_step_ratio=time_step_ratio,
                             centred_loads=centred_loads, tol=tol, max_coupling=max_coupling,
-                            jacobian_every=jacobian_every, frozen_geometry=frozen_geometry)
+                            jacobian_every=jacobian_every, frozen_geometry=frozen_geometry,
+                            velocity_floor=velocity_floor)
         self.frozen_geometry = bool(frozen_geometry) and aerodynamics != "linear"
         self.exact = structure == "exact"
         self.model = model = elastica(case.model.modes)
@@ -176,6 +183,7 @@ class Stepper3D:
         self.stiffness = case.plate.bending_stiffness
         self.rest = np.zeros(n) if rest is None else np.asarray(rest, dtype=float)
         self.tol, self.max_coupling, self.jacobian_every = tol, max_coupling, jacobian_every
+        self.velocity_floor = float(velocity_floor)
         quad = model.quadrature
         self._inertia_args = (model.psi, model.weights, quad._panel_cumulative,
                               quad._panel_weights)
@@ -321,7 +329,8 @@ class Stepper3D:
             for it in range(1, self.max_coupling + 1):
                 step = np.linalg.solve(c.jac, -res)
                 size = np.max(np.abs(step))
-                if size <= tol * max(np.max(np.abs(vm)), np.max(np.abs(v))) or size == 0.0:
+                if size <= tol * max(np.max(np.abs(vm)), np.max(np.abs(v)),
+                                     self.velocity_floor) or size == 0.0:
                     # the Newton correction estimates the error of v_m: accept it as it is
                     c.worst = max(c.worst, it - 1)
                     c.iterations += it - 1
