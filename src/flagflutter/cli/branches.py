@@ -1,4 +1,10 @@
-"""``flagflutter branches``: the limit-cycle branch from the Hopf point (harmonic balance)."""
+"""``flagflutter branches``: the limit-cycle branch from the Hopf point.
+
+Two models share the command: the paper's cubic model (``--model paper``, the default:
+harmonic balance, :mod:`flagflutter.cubic.branches`) and the large-amplitude model
+(``--model large-amplitude``: periodic orbits of the 3D march by shooting,
+:mod:`flagflutter.cli.branches_la`). Each model refuses the other's options.
+"""
 
 from __future__ import annotations
 
@@ -8,6 +14,7 @@ from typing import Annotated
 
 import typer
 
+from flagflutter.cli import branches_la
 from flagflutter.cli.common import (
     PLOT_SUFFIXES,
     SAVE_SUFFIXES,
@@ -29,55 +36,104 @@ from flagflutter.cli.common import (
     write_rows_csv,
     writing,
 )
+from flagflutter.cli.large_amplitude_options import ModelOpt, TimeStepRatioOpt
 
 BranchNonlinearity = choices(
     "BranchNonlinearity",
     "Structural nonlinearities of a branch (a linear system has none).",
     "full", "stiffness", "inertia",
 )
-SaveOpt = Annotated[Path | None, no_default("Write the branch to .nc (NetCDF) or .csv.")]
+SaveOpt = Annotated[Path | None, no_default(
+    "Write the branch to .nc (NetCDF) or .csv (large-amplitude: also .json, the whole result)."
+)]
 PlotOpt = Annotated[
     Path | None, no_default("Draw amplitude and frequency against speed (.png, .svg or .pdf).")
 ]
+PAPER_ONLY = "only with --model paper (the cubic model's harmonic balance)"
+LA_ONLY = "only with --model large-amplitude"
 
 
 def branches(
     case: CaseArg = None,
     overrides: SetOpt = None,
-    aero: Annotated[
-        AeroModel, typer.Option(help="Aerodynamics in the harmonic balance: the full lattice "
-                                "(exact, Eq. 24) or the reduced-order model (Eq. 25).")
-    ] = AeroModel.FULL,
-    rom_modes: Annotated[int | None, no_default(
-        "Aerodynamic eigenmodes of the ROM (Ra), only with --aero rom [default: 11]."
+    model: Annotated[
+        ModelOpt, typer.Option(help="The paper's cubic model (harmonic balance), or the "
+                               "large-amplitude model (3D march, periodic orbits by shooting; "
+                               "docs/branches.md).")
+    ] = ModelOpt.PAPER,
+    aero: Annotated[AeroModel | None, no_default(
+        "Paper model: aerodynamics in the harmonic balance, the full lattice (exact, Eq. 24) "
+        "or the reduced-order model (Eq. 25) (default full)."
     )] = None,
-    harmonics: Annotated[int, typer.Option(help="Harmonics H of the Fourier series.")] = 5,
-    nonlinearity: Annotated[
-        BranchNonlinearity, typer.Option(help="Structural nonlinearities kept.")
-    ] = BranchNonlinearity.FULL,
+    rom_modes: Annotated[int | None, no_default(
+        "Aerodynamic eigenmodes of the ROM (Ra), only with --aero rom (default 11)."
+    )] = None,
+    harmonics: Annotated[int | None, no_default(
+        "Paper model: harmonics H of the Fourier series (default 5)."
+    )] = None,
+    nonlinearity: Annotated[BranchNonlinearity | None, no_default(
+        "Paper model: structural nonlinearities kept (default full)."
+    )] = None,
     speed_min: Annotated[
-        float | None, no_default("Stop below this speed, m/s [default: 0.5 U_f].")
+        float | None, no_default("Paper model: stop below this speed, m/s (default 0.5 U_f).")
     ] = None,
     speed_max: Annotated[
-        float | None, no_default("Stop above this speed, m/s [default: 1.5 U_f].")
+        float | None, no_default("Stop above this speed, m/s (default 1.5 U_f; "
+                                 "large-amplitude 1.3 U_f).")
     ] = None,
-    amplitude_max: Annotated[
-        float, typer.Option(help="Stop above this r.m.s. trailing-edge w/L.")
-    ] = 0.3,
-    max_points: Annotated[int, typer.Option(help="Branch points at most.")] = 120,
-    stability: Annotated[
-        bool, typer.Option(help="Floquet multipliers (Hill's method) at every point.")
-    ] = True,
+    amplitude_max: Annotated[float | None, no_default(
+        "Stop above this trailing-edge w/L: its r.m.s. (default 0.3); large-amplitude: its "
+        "peak (default 0.45)."
+    )] = None,
+    max_points: Annotated[int | None, no_default(
+        "Branch points at most (default 120; large-amplitude 40)."
+    )] = None,
+    stability: Annotated[bool | None, no_default(
+        "Paper model: Floquet multipliers (Hill's method) at every point (default "
+        "--stability)."
+    )] = None,
+    time_step_ratio: TimeStepRatioOpt = None,
+    steps: Annotated[int | None, no_default(
+        "Large-amplitude model: time steps N per period along the branch (dt = T / N)"
+        " (default round(T_h / dt_h), the lattice's step at the Hopf point)."
+    )] = None,
+    subspace: Annotated[int | None, no_default(
+        "Large-amplitude model: Newton-Picard's subspace (directions of the monodromy map's "
+        "range) (default 20)."
+    )] = None,
+    amplitude_step: Annotated[float | None, no_default(
+        "Large-amplitude model: the step in a_1 (first Ritz coordinate at p_1 = 0) after the "
+        "points at 0.005 and 0.01 (default 0.01)."
+    )] = None,
+    amplitudes: Annotated[str | None, no_default(
+        "Large-amplitude model: the a_1 of the points instead, a comma list (e.g. "
+        "0.005,0.01,0.02)."
+    )] = None,
     save: SaveOpt = None,
     plot: PlotOpt = None,
     as_json: JsonOpt = False,
 ) -> None:
-    """Limit-cycle branch from the flutter (Hopf) point: harmonic balance + continuation."""
+    """Limit-cycle branch from the flutter (Hopf) point: harmonic balance (paper model) or
+    shooting (large-amplitude model), with continuation."""
     c = load(case, overrides)
+    if model is ModelOpt.LARGE_AMPLITUDE:
+        reject({"--aero": aero, "--rom-modes": rom_modes, "--harmonics": harmonics,
+                "--nonlinearity": nonlinearity, "--stability": stability,
+                "--speed-min": speed_min}, PAPER_ONLY)
+        branches_la.run(c, time_step_ratio=time_step_ratio, steps=steps, subspace=subspace,
+                        amplitude_step=amplitude_step, amplitudes=amplitudes,
+                        amplitude_max=amplitude_max, speed_max=speed_max,
+                        max_points=max_points, save=save, plot=plot, as_json=as_json)
+        return
+    reject({"--time-step-ratio": time_step_ratio, "--steps": steps, "--subspace": subspace,
+            "--amplitude-step": amplitude_step, "--amplitudes": amplitudes}, LA_ONLY)
+    aero = aero or AeroModel.FULL
     if aero is not AeroModel.ROM:
         reject({"--rom-modes": rom_modes}, "only with --aero rom")
     require_at_least("--rom-modes", rom_modes)
     rom_modes = 11 if rom_modes is None else rom_modes
+    harmonics = 5 if harmonics is None else harmonics
+    nonlinearity = nonlinearity or BranchNonlinearity.FULL
     check_output(save, "--save", SAVE_SUFFIXES)
     check_output(plot, "--plot", PLOT_SUFFIXES)
     run_branches = function("flagflutter.cubic.branches", "run_branches")
@@ -87,8 +143,9 @@ def branches(
         result = run_branches(
             c, aero=aero.value, rom_modes=rom_modes, harmonics=harmonics,
             nonlinearity=nonlinearity.value, speed_min=speed_min, speed_max=speed_max,
-            amplitude_max=amplitude_max, max_points=max_points, stability=stability,
-            progress=advance,
+            amplitude_max=0.3 if amplitude_max is None else amplitude_max,
+            max_points=120 if max_points is None else max_points,
+            stability=True if stability is None else stability, progress=advance,
         )
     save_result(save, result, lambda path: write_rows_csv(path, [p.to_dict()
                                                                  for p in result.points]))

@@ -43,6 +43,11 @@ from flagflutter.cli.common import (
     writing,
 )
 from flagflutter.cli.flutter import VIZ, AnimateOpt, ParaviewOpt
+from flagflutter.cli.large_amplitude_options import (
+    ModelOpt,
+    TimeStepRatioOpt,
+    check_time_step_ratio,
+)
 from flagflutter.cli.tables import fmt_cell
 from flagflutter.errors import InputError
 
@@ -51,7 +56,7 @@ LA_SWEEP = "flagflutter.large_amplitude.sweep"
 """Module of the large-amplitude model's functions."""
 
 DirectionOpt = choices("DirectionOpt", "Order of a speed sweep.", "up", "down", "both")
-LcoModelOpt = choices("LcoModelOpt", "Model of ``flagflutter lco``.", "paper", "large-amplitude")
+LcoModelOpt = ModelOpt
 LaAerodynamicsOpt = choices(
     "LaAerodynamicsOpt", "Lattice of the large-amplitude model.", "nonlinear", "linear"
 )
@@ -128,11 +133,7 @@ def lco(
         "Large-amplitude model, with --aerodynamics linear: the paper's coupling (Eqs. 5, 23) "
         "or half of it instead of the deformed-surface one (default exact)."
     )] = None,
-    time_step_ratio: Annotated[int | None, no_default(
-        "Large-amplitude model, 3D: time step in units of dx / U, an integer (default 1, the "
-        "paper's lattice; k > 1 is k times fewer steps, the amplitude first order in dt: "
-        "+0.17 % per unit of k on the paper's lattice; docs/large_amplitude_speed.md)."
-    )] = None,
+    time_step_ratio: TimeStepRatioOpt = None,
     tol: Annotated[float | None, no_default(
         "Large-amplitude model: the coupling's tolerance, the Newton correction of the "
         "velocities relative to their size (default 1e-8 in 3D, 1e-10 in 2D; 1e-4 moves the "
@@ -258,13 +259,8 @@ def _large_amplitude(c: Case, *, speed: float | None, speeds: str | None, direct
     function(LA_SWEEP, "check_options")(values, direction=direction, **options)
     if interface != "exact":  # to the marcher (the default keeps the checkpoint keys as they were)
         options["interface"] = interface
+    check_time_step_ratio(c, time_step_ratio)
     if time_step_ratio is not None:
-        if c.model.aerodynamics == "2d":
-            raise InputError("--time-step-ratio: only for model.aerodynamics = '3d' (the 2D "
-                             "lattice steps by dx / U)")
-        if not 1 <= time_step_ratio <= 20:
-            raise InputError(f"--time-step-ratio: must be an integer in [1, 20] (got "
-                             f"{time_step_ratio})")
         if time_step_ratio != 1:  # as interface: the default keeps the checkpoint keys
             options["time_step_ratio"] = time_step_ratio
     if tol is not None:
