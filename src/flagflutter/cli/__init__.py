@@ -16,7 +16,9 @@ Layout: :mod:`flagflutter.cli.common` holds the plumbing every command uses (opt
 case with its overrides, output, errors, the lazy import of analyses);
 :mod:`flagflutter.cli.tables` the human-readable tables; one module per command or group
 (``case``, ``modes``, ``flutter``, ``lco``, ``branches``, ``forced``, ``sweep``, ``reproduce``,
-``aero``, ``bench``) holds plain functions, registered on :data:`app` here.
+``aero``, ``bench``; ``branches_la`` the large-amplitude half of ``branches``, with the options
+it shares with ``lco`` in ``large_amplitude_options``) holds plain functions, registered on
+:data:`app` here.
 """
 
 from __future__ import annotations
