@@ -294,3 +294,23 @@ def test_end_to_end_on_an_8_by_2_lattice(tmp_path: Path) -> None:
     assert data["criticality"] == "supercritical"
     assert all(p["stable"] and p["residual"] < 1e-8 for p in data["branch"])
     assert len(out.read_text().splitlines()) == 4
+
+
+def test_paper_model_defaults_unchanged(monkeypatch: pytest.MonkeyPatch) -> None:
+    """``--model paper`` (the default) calls run_branches with the defaults it had before the
+    options became model-dependent: full lattice, Ra = 11, H = 5, both nonlinearities, r.m.s.
+    w/L 0.3, 120 points, Floquet multipliers; ``--no-stability`` still turns them off."""
+    calls: list[dict] = []
+    module = types.ModuleType("flagflutter.cubic.branches")
+    module.run_branches = lambda case, **kw: calls.append(kw) or {"hopf_speed_m_s": 1.0}
+    monkeypatch.setitem(sys.modules, "flagflutter.cubic.branches", module)
+    for args in (["branches", "--json"], ["branches", "--model", "paper", "--no-stability",
+                                          "--json"]):
+        res = CliRunner().invoke(app, args)
+        assert res.exit_code == 0, res.stderr
+        assert json.loads(res.stdout) == {"hopf_speed_m_s": 1.0}
+    expected = dict(aero="full", rom_modes=11, harmonics=5, nonlinearity="full",
+                    speed_min=None, speed_max=None, amplitude_max=0.3, max_points=120,
+                    stability=True)
+    assert [{k: kw[k] for k in expected} for kw in calls] == [expected,
+                                                              {**expected, "stability": False}]
