@@ -126,7 +126,9 @@ def _hopf(search: Callable[[tuple[float, float]], Any], centre: float, what: str
         try:
             return search((centre * (1.0 - width), centre * (1.0 + width)))
         except InputError as exc:
-            if not str(exc).startswith("bracket:") or width == BRACKETS[-1]:
+            if not str(exc).startswith("bracket:"):
+                raise
+            if width == BRACKETS[-1]:
                 raise InputError(f"{what}: no Hopf point of the march within "
                                  f"{100 * width:g} % of {centre:.6g} m/s ({exc})") from None
     raise AssertionError("unreachable")
