@@ -65,3 +65,28 @@ def test_bad_input_is_refused_by_name(model) -> None:
     lat = hopf_3d(model, (20.0, 40.0), xtol=1e-3)
     with pytest.raises(InputError, match="hopf"):
         branch_3d(model, lat, [0.01])
+
+
+@pytest.mark.slow
+def test_curved_plate_steady_state_is_a_fixed_point_deflected_less_than_at_rest(model) -> None:
+    """A plate curved at rest (first mode, trailing edge at w/L = 0.03 at rest) in the flow:
+    the steady state found by Newton-Picard is a fixed point of one step (scaled residual
+    below 1e-7, the acceptance of ``fixed_point``), and the steady load of the cambered plate
+    (a flap up gives a down load) pushes the trailing edge back towards flat, 0 < w/L < 0.03
+    (on 20 x 3 at 27.5 m/s: 0.0071). Without a defect the fixed point is the flat plate
+    exactly."""
+    e = np.zeros(model.n)
+    e[0] = 1e-6
+    rest = np.zeros(model.n)
+    rest[0] = 0.03 / (float(model.base.tip(e)[1]) / 1e-6)
+    curved = Model3D(model.case, rest=rest)
+    assert curved.curved and not model.curved
+    u = 25.0
+    dt = curved.dx / u
+    x = curved.fixed_point(u, dt)
+    one = curved.flow(x, dt, 1, u)
+    assert np.max(np.abs((one - x) / curved.scale(u))) < 1e-7
+    tip = float(curved.base.tip(x[:curved.n])[1])
+    assert 0.0 < tip < 0.03
+    flat = model.fixed_point(u, dt)
+    assert np.max(np.abs(flat[: 2 * model.n])) == 0.0
