@@ -81,3 +81,19 @@ def test_newton_picard_reuses_a_basis_and_checks_its_input():
         newton_picard(flow, z0, [1.0], held=[1, 2])
     with pytest.raises(InputError, match="subspace"):
         newton_picard(flow, z0, [1.0], held=[1], subspace=n)
+
+
+def test_phase_multiplier_is_picked_by_its_eigenvector():
+    """Near a Hopf point the amplitude's multiplier (0.999) can be nearer 1 than the phase one
+    as computed (1.002: its error). With the orbit's direction given, the phase multiplier is
+    the one whose eigenvector is along it, and the cycle is stable; "nearest 1" alone would
+    take 0.999 as the phase one and call the cycle unstable."""
+    rot = np.linalg.qr(np.random.default_rng(3).standard_normal((3, 3)))[0]
+    m = rot @ np.diag([1.002, 0.999, 0.5]) @ rot.T
+    basis = np.eye(3)
+    by_vector = projected_multipliers(basis, m, tangent=rot[:, 0])
+    assert by_vector["nearest_to_one"][0] == pytest.approx(1.002)
+    assert by_vector["stable"] and by_vector["phase_alignment"] == pytest.approx(1.0)
+    by_value = projected_multipliers(basis, m)
+    assert by_value["nearest_to_one"][0] == pytest.approx(0.999)
+    assert not by_value["stable"]

@@ -443,7 +443,9 @@ def continue_orbits(
         period, u = float(res.lam[0]) * t_ref, float(res.lam[1]) * u_ref
         extra: dict = {}
         if want:
-            flo = projected_multipliers(res.basis, res.image)
+            # the orbit's direction at t = 0: one step's change (picks the phase multiplier)
+            tangent = (flow(x, period / n_steps, 1, u) - x) / s
+            flo = projected_multipliers(res.basis, res.image, tangent)
             extra = {"multipliers": flo["multipliers"][:multipliers], "stable": flo["stable"],
                      "max_multiplier": flo["max_multiplier"]}
         return OrbitPoint(amplitude=a, speed_m_s=u, period_s=period,

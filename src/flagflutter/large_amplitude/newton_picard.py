@@ -95,16 +95,33 @@ class NewtonPicardResult:
     wall_s: float = 0.0
 
 
-def projected_multipliers(basis: Array, image: Array) -> dict:
-    """Floquet multipliers from the projected monodromy V^T M V (largest modulus first),
-    the one nearest 1 (the phase multiplier) with its distance, and ``stable`` (all others
-    inside the unit circle)."""
-    vals = np.linalg.eigvals(basis.T @ image)
-    vals = vals[np.argsort(-np.abs(vals))]
-    i1 = int(np.argmin(np.abs(vals - 1.0)))
+def projected_multipliers(basis: Array, image: Array, tangent: Array | None = None) -> dict:
+    """Floquet multipliers from the projected monodromy V^T M V (largest modulus first), the
+    phase multiplier with its distance from 1, and ``stable`` (all others inside the unit
+    circle).
+
+    The phase multiplier is the one whose eigenvector V y is most nearly parallel to
+    ``tangent`` (the orbit's direction at t = 0, e.g. one step's change of the state, in the
+    basis's scaled units), or, without it, the one nearest 1. Near a Hopf point the amplitude's
+    multiplier is within 1e-3 of 1 too, and "nearest 1" can take the wrong one (measured: 0.9988
+    and 1.0012 at a_1 = 0.005 on 60 x 5).
+    """
+    vals, vecs = np.linalg.eig(basis.T @ image)
+    order = np.argsort(-np.abs(vals))
+    vals, vecs = vals[order], vecs[:, order]
+    if tangent is not None and np.linalg.norm(tangent) > 0:
+        full = basis @ vecs
+        cos = np.abs(np.conj(full).T @ tangent) / (np.linalg.norm(full, axis=0)
+                                                   * np.linalg.norm(tangent))
+        i1 = int(np.argmax(cos))
+        alignment = float(cos[i1])
+    else:
+        i1 = int(np.argmin(np.abs(vals - 1.0)))
+        alignment = float("nan")
     others = np.delete(vals, i1)
     return {"multipliers": vals, "moduli": np.abs(vals),
             "nearest_to_one": (complex(vals[i1]), float(abs(vals[i1] - 1.0))),
+            "phase_index": i1, "phase_alignment": alignment,
             "stable": bool(np.all(np.abs(others) < 1.0)),
             "max_multiplier": float(np.max(np.abs(others))) if others.size else 0.0}
 

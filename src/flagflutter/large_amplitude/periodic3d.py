@@ -355,7 +355,8 @@ def periodic_orbit_3d(
     w = w[:-1]
     flo = None
     if method == "newton-picard" and multipliers != "none":
-        flo = projected_multipliers(orbit.info["basis"], orbit.info["image"])
+        tangent = (flow(orbit.x, orbit.period / n_steps, 1) - orbit.x) / scale
+        flo = projected_multipliers(orbit.info["basis"], orbit.info["image"], tangent)
         flo.update(flow_evaluations=orbit.info["multiplier_marches"], wall_s=0.0,
                    at=f"orbit (projected on the range, m = {subspace})")
     elif multipliers == "newton":
