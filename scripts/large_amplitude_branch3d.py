@@ -14,7 +14,12 @@ follows it (``Stepper3D``), k = ``--k`` wake rows a step:
 4. ``--check-speeds``: at those speeds, a long march at the branch's dt (T / N at the
    interpolated branch point) from the branch's orbit perturbed, its cycle over the last
    periods against the branch (amplitude and frequency), and the decay of the perturbation
-   per period against the leading non-phase multiplier.
+   per period against the leading non-phase multiplier;
+5. ``--lattice-dt-speeds``: at those speeds, the orbit at the lattice's own step (N =
+   round(T U / (k dx)), so dt = T / N is k dx / U to 1 / (2 N)) shot from the nearest branch
+   point: the branch at fixed N is the march at dt = T / N_h, whose wake rows are U T / (k N_h)
+   long instead of dx, and this measures what that changes (``--only-lattice-dt`` adds it to
+   an existing ``--out``).
 
 Writes ``--out`` (default docs/data/large_amplitude_branch3d.json) after every point.
 
@@ -28,6 +33,7 @@ Writes ``--out`` (default docs/data/large_amplitude_branch3d.json) after every p
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import os
 import time
@@ -85,6 +91,31 @@ def _check(model: Model3D, point: dict, steps: int, periods: int, size: float) -
             "max_multiplier": point["max_multiplier"], "wall_s": time.perf_counter() - t0}
 
 
+def _lattice_dt_orbit(case: Case, model: Model3D, point: dict, steps: int) -> dict:
+    """The orbit at N = round(T U / (k dx)) from the branch point (marched two periods at
+    the new dt, then shot at the point's speed), against the branch point."""
+    from flagflutter.large_amplitude.periodic3d import periodic_orbit_3d
+
+    u, period = point["speed_m_s"], point["period_s"]
+    n_lat = int(round(period * u / (model.k * model.dx)))
+    st = model.stepper(u, period / steps)
+    t0 = time.perf_counter()
+    orb = periodic_orbit_3d(case, u, st.unpack(np.array(point["x"])), period, steps=n_lat,
+                            time_step_ratio=model.k, coupling_tol=model.coupling_tol,
+                            **model.options)
+    return {"speed_m_s": u, "steps_per_period": n_lat, "dt_s": orb.period_s / n_lat,
+            "lattice_dt_s": model.k * model.dx / u, "rms_tip_w_over_l": orb.rms_tip_w_over_l,
+            "frequency_hz": orb.frequency_hz, "residual": orb.residual,
+            "stable": orb.stable, "branch_steps_per_period": steps,
+            "branch_rms_tip_w_over_l": point["rms_tip_w_over_l"],
+            "branch_frequency_hz": point["frequency_hz"],
+            "rms_rel_diff_branch_minus_lattice_dt":
+            point["rms_tip_w_over_l"] / orb.rms_tip_w_over_l - 1.0,
+            "frequency_rel_diff_branch_minus_lattice_dt":
+            point["frequency_hz"] / orb.frequency_hz - 1.0,
+            "marches": orb.info["marches"], "wall_s": time.perf_counter() - t0}
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--lattice", default="20x3")
@@ -96,9 +127,14 @@ def main() -> None:
     ap.add_argument("--max-speed", type=float, default=36.0)
     ap.add_argument("--max-peak", type=float, default=0.45)
     ap.add_argument("--subspace", type=int, default=20)
+    ap.add_argument("--lattice-steps", action="store_true",
+                    help="each orbit at N = round(T U / (k dx)): the lattice's own step")
     ap.add_argument("--hopf-method", default="dense", choices=["dense", "arnoldi"])
     ap.add_argument("--check-speeds", type=float, nargs="*", default=[29.0, 30.0, 32.0])
     ap.add_argument("--check-periods", type=int, default=60)
+    ap.add_argument("--lattice-dt-speeds", type=float, nargs="*", default=[29.0, 30.0, 32.0])
+    ap.add_argument("--only-lattice-dt", action="store_true",
+                    help="only the orbits at the lattice's dt, added to an existing --out")
     ap.add_argument("--coupling-tol", type=float, default=1e-11)
     ap.add_argument("--defect", type=float, nargs=2, default=None, metavar=("MODE", "DELTA"),
                     help="a plate curved at rest: the stress-free shape is Ritz mode MODE "
@@ -116,12 +152,22 @@ def main() -> None:
         rest[mode - 1] = delta / (float(probe.tip(e)[1]) / 1e-6)
         options["rest"] = rest
     model = Model3D(case, time_step_ratio=args.k, coupling_tol=args.coupling_tol, **options)
+    if args.only_lattice_dt:
+        out = json.loads(args.out.read_text())
+        steps = out["hopf_fixed_steps"]["steps_per_period"]
+        rows = out.setdefault("lattice_dt_orbits", [])
+        for u in args.lattice_dt_speeds:
+            near = min(out["branch"]["branch"], key=lambda p: abs(p["speed_m_s"] - u))
+            rows.append(_lattice_dt_orbit(case, model, near, steps))
+            print(json.dumps(rows[-1]), flush=True)
+            args.out.write_text(json.dumps(out, indent=1, default=float) + "\n")
+        return
     log = lambda s: print(s, flush=True)  # noqa: E731
     out: dict = {"meta": {"case": f"Case() with lattice {args.lattice}, wake_rows = chordwise, "
                                   f"{case.model.modes} Ritz coordinates, exact plate in the "
                                   "lattice that follows it",
                           "time_step_ratio": args.k, "coupling_tol": args.coupling_tol,
-                          "subspace": args.subspace,
+                          "subspace": args.subspace, "lattice_steps": args.lattice_steps,
                           "defect": None if args.defect is None else {
                               "mode": int(args.defect[0]), "trailing_edge_w_over_l":
                               float(args.defect[1]), "rest": options["rest"].tolist()},
@@ -144,8 +190,11 @@ def main() -> None:
     out["hopf_lattice_dt"]["minus_linear_m_s"] = lat.speed_m_s - fl.flutter_speed_m_s
     save()
     steps = args.steps or int(round(1.0 / (lat.frequency_hz * lat.dt_s)))
-    hopf = hopf_3d(model, tuple(args.bracket), steps=steps, dt_guess=lat.dt_s, xtol=1e-7,
-                   method=args.hopf_method, progress=log)
+    if args.lattice_steps:  # the branch starts at the lattice-step Hopf point itself
+        hopf = dataclasses.replace(lat, steps=steps)
+    else:
+        hopf = hopf_3d(model, tuple(args.bracket), steps=steps, dt_guess=lat.dt_s, xtol=1e-7,
+                       method=args.hopf_method, progress=log)
     out["hopf_fixed_steps"] = hopf.to_dict()
     out["fixed_point_tip_w_over_l"] = float(model.base.tip(hopf.x_star[:model.n])[1])
     out["meta"]["hopf_wall_s"] = time.perf_counter() - t1
@@ -161,7 +210,8 @@ def main() -> None:
 
     t2 = time.perf_counter()
     br = branch_3d(model, hopf, args.amplitudes, max_speed=args.max_speed,
-                   max_peak=args.max_peak, subspace=args.subspace, progress=log,
+                   max_peak=args.max_peak, subspace=args.subspace,
+                   lattice_steps=args.lattice_steps, progress=log,
                    on_point=on_point)
     out.pop("branch_so_far", None)
     out["branch"] = br.to_dict()
@@ -173,10 +223,18 @@ def main() -> None:
     checks = []
     for u in args.check_speeds:
         near = min(out["branch"]["branch"], key=lambda p: abs(p["speed_m_s"] - u))
-        checks.append(_check(model, near, steps, args.check_periods, 1e-3))
+        checks.append(_check(model, near, near.get("steps_per_period") or steps,
+                             args.check_periods, 1e-3))
         log(json.dumps({k: v for k, v in checks[-1].items()
                         if k not in ("change_per_period",)}, default=float))
         out["march_checks"] = checks
+        save()
+    rows = []
+    for u in args.lattice_dt_speeds:
+        near = min(out["branch"]["branch"], key=lambda p: abs(p["speed_m_s"] - u))
+        rows.append(_lattice_dt_orbit(case, model, near, near.get("steps_per_period") or steps))
+        log(json.dumps(rows[-1]))
+        out["lattice_dt_orbits"] = rows
         save()
     log(json.dumps({k: v for k, v in out.items() if k != "branch"}, default=float)[:2000])
 

@@ -166,6 +166,21 @@ def test_newton_picard_continuation_through_the_fold():
     assert br.criticality == "subcritical"
     assert br.speed_coefficient_m_s == pytest.approx(-1.0, abs=1e-5)
     assert br.fold_speeds_m_s[0] == pytest.approx(U0 - 0.25, abs=2e-4)
+    # N per orbit from (T, U): 200 steps below U0 - 0.1, 240 above (RK4 exact to 1e-8 with
+    # either): the same closed-form speeds, each orbit at its own N, solved again where the
+    # prediction's N was not the orbit's
+    br2 = continue_orbits(flow, hopf, [0.3, 0.6, 0.9], scale=np.ones(n), phase_index=1,
+                          amplitude_index=0, multipliers=3, tol=1e-10, fd_step=1e-7,
+                          solver="newton-picard", subspace=6,
+                          steps_of=lambda t, u: 200 if u < U0 - 0.1 else 240)
+    for p in br2.points:
+        a2 = p.amplitude**2
+        assert p.speed_m_s == pytest.approx(U0 - a2 + a2 * a2, abs=1e-6)
+        assert p.steps == (200 if p.speed_m_s < U0 - 0.1 else 240)
+    assert {p.steps for p in br2.points} == {200, 240}
+    with pytest.raises(InputError, match="steps_of"):
+        continue_orbits(flow, hopf, amps, scale=np.ones(n), phase_index=1, amplitude_index=0,
+                        steps_of=lambda t, u: 200)
     with pytest.raises(InputError, match="solver"):
         continue_orbits(flow, hopf, amps, scale=np.ones(n), phase_index=1, amplitude_index=0,
                         solver="newton-picard", slaved=[2])

@@ -199,12 +199,18 @@ def hopf_3d(model: Model3D, bracket: tuple[float, float], *, steps: int | None =
 def branch_3d(model: Model3D, hopf: HopfPoint, amplitudes: Sequence[float], *,
               max_speed: float | None = None, max_peak: float | None = None,
               subspace: int = 20, multipliers: int = 8, tol: float = 1e-8,
-              max_newton: int = 10, progress: Callable[[str], None] | None = None,
+              max_newton: int = 10, lattice_steps: bool = False,
+              progress: Callable[[str], None] | None = None,
               on_point: Callable[[OrbitPoint], None] | None = None) -> OrbitBranch:
     """The branch of limit cycles from ``hopf`` (at fixed N = ``hopf.steps``) in the amplitude
     a_1 at the section p_1 = 0, by Newton-Picard with the projected Floquet multipliers at
     every orbit; stops above ``max_speed`` or when the trailing edge's peak w / L exceeds
-    ``max_peak``. Criticality from the trailing-edge r.m.s."""
+    ``max_peak``. Criticality from the trailing-edge r.m.s.
+
+    ``lattice_steps``: each orbit at N = round(T U / (k dx)) instead of the Hopf point's N, so
+    that its step is the lattice's k dx / U to 1 / (2 N) (the wake rows dx long): the branch of
+    the march of the sweeps. At a fixed N the step drifts from it with U T (on 20 x 3, 13 %
+    at 30 m/s, which moves the r.m.s. by +2.7 %)."""
     if hopf.steps is None:
         raise InputError("hopf: a branch needs the Hopf point at fixed steps per period "
                          "(hopf_3d(..., steps=N))")
@@ -222,5 +228,6 @@ def branch_3d(model: Model3D, hopf: HopfPoint, amplitudes: Sequence[float], *,
         phase_index=model.phase_index, amplitude_index=model.amplitude_index,
         measure=model.measure, criticality_measure="rms_tip_w_over_l", max_speed=max_speed,
         stop=stop, floquet_every=1, multipliers=multipliers, tol=tol, max_newton=max_newton,
-        solver="newton-picard", subspace=subspace, zero=model.zero, progress=progress,
-        on_point=on_point)
+        solver="newton-picard", subspace=subspace, zero=model.zero,
+        steps_of=(lambda t, u: max(1, int(round(t * u / (model.k * model.dx)))))
+        if lattice_steps else None, progress=progress, on_point=on_point)

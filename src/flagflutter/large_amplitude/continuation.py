@@ -85,6 +85,8 @@ class OrbitPoint:
         Largest modulus of those.
     measures : dict
         What ``measure`` returned (e.g. ``rms_tip_w_over_l``, ``peak_tip_w_over_l``).
+    steps : int or None
+        N of this orbit (dt = T / N), where the branch lets it vary (``steps_of``).
     """
 
     amplitude: float
@@ -99,6 +101,7 @@ class OrbitPoint:
     stable: bool | None = None
     max_multiplier: float | None = None
     measures: dict = field(default_factory=dict)
+    steps: int | None = None
 
     def to_dict(self) -> dict:
         mult = None if self.multipliers is None else [
@@ -108,6 +111,7 @@ class OrbitPoint:
                 "max_multiplier": self.max_multiplier, "amplitude": self.amplitude,
                 "period_s": self.period_s, "residual": self.residual,
                 "newton_steps": self.newton_steps, "flow_evaluations": self.flow_evaluations,
+                "steps_per_period": self.steps,
                 "multipliers": mult}
 
 
@@ -271,6 +275,7 @@ def continue_orbits(
     halvings: int = 3,
     solver: str = "krylov",
     subspace: int = 20,
+    steps_of: Callable[[float, float], int] | None = None,
     zero: Array | None = None,
     progress: Callable[[str], None] | None = None,
     on_point: Callable[[OrbitPoint], None] | None = None,
@@ -320,6 +325,12 @@ def continue_orbits(
         left out.
     subspace : int
         Newton-Picard's range size.
+    steps_of : callable, optional
+        ``steps_of(T, U)`` -> N for each orbit (Newton-Picard only): e.g. round(T U / dx), so
+        that every orbit is the march at its lattice's own step to 1 / (2 N) (at a fixed N the
+        step T / N drifts from it along the branch, and with it the wake rows' length). The
+        orbit is solved at the N of its prediction, and again at the N of the solution if it
+        differs. Default: N = ``hopf.steps`` throughout.
     zero : ndarray of bool, optional
         Components the march does not read (Newton-Picard leaves them out of its random
         directions).
@@ -337,6 +348,8 @@ def continue_orbits(
                          "(hopf_point(..., steps=N))")
     if solver not in ("krylov", "newton-picard"):
         raise InputError(f"solver: must be one of 'krylov', 'newton-picard' (got {solver!r})")
+    if steps_of is not None and solver != "newton-picard":
+        raise InputError("steps_of: only with solver='newton-picard'")
     if solver == "newton-picard" and (constrain is not None or len(slaved) or
                                       precondition is not None):
         raise InputError("solver: 'newton-picard' takes no constrain, slaved or "
@@ -421,38 +434,47 @@ def continue_orbits(
     def solve_picard(a: float, x0: Array, t_guess: float, u_guess: float
                      ) -> OrbitPoint | None:
         before = count[0]
-
-        def scaled(z: Array, lam: Array) -> Array:
-            count[0] += 1
-            return flow(z * s, float(lam[0]) * t_ref, n_steps, float(lam[1]) * u_ref) / s
-
+        n = n_steps if steps_of is None else int(steps_of(t_guess, u_guess))
         want = bool(floquet_every)
-        try:
-            res = newton_picard(scaled, x0 / s, [t_guess / t_ref, u_guess / u_ref],
-                                held=[phase_index, amplitude_index], subspace=subspace,
-                                zero=zero, basis=carried["basis"], tol=tol, fd_step=fd_step,
-                                max_newton=max_newton, multipliers=want, progress=progress)
-        except Exception as exc:  # noqa: BLE001 - the march failed at the first residual
+        for _ in range(3):  # N from the prediction, again from the orbit if it differs
+            def scaled(z: Array, lam: Array, n=n) -> Array:
+                count[0] += 1
+                return flow(z * s, float(lam[0]) * t_ref, n, float(lam[1]) * u_ref) / s
+
+            try:
+                res = newton_picard(scaled, x0 / s, [t_guess / t_ref, u_guess / u_ref],
+                                    held=[phase_index, amplitude_index], subspace=subspace,
+                                    zero=zero, basis=carried["basis"], tol=tol,
+                                    fd_step=fd_step, max_newton=max_newton, multipliers=want,
+                                    progress=progress)
+            except Exception as exc:  # noqa: BLE001 - the march failed at the first residual
+                if progress is not None:
+                    progress(f"  A {a:.6g}: the march failed ({exc})")
+                return None
+            if not res.converged:
+                return None
+            carried["basis"] = res.basis
+            x0 = res.z * s
+            t_guess, u_guess = float(res.lam[0]) * t_ref, float(res.lam[1]) * u_ref
+            n_new = n if steps_of is None else int(steps_of(t_guess, u_guess))
+            if n_new == n:
+                break
             if progress is not None:
-                progress(f"  A {a:.6g}: the march failed ({exc})")
-            return None
-        if not res.converged:
-            return None
-        carried["basis"] = res.basis
-        x = res.z * s
-        period, u = float(res.lam[0]) * t_ref, float(res.lam[1]) * u_ref
+                progress(f"  A {a:.6g}: steps per period {n} -> {n_new}, solved again")
+            n = n_new
+        x, period, u = x0, t_guess, u_guess
         extra: dict = {}
         if want:
             # the orbit's direction at t = 0: one step's change (picks the phase multiplier)
-            tangent = (flow(x, period / n_steps, 1, u) - x) / s
+            tangent = (flow(x, period / n, 1, u) - x) / s
             flo = projected_multipliers(res.basis, res.image, tangent)
             extra = {"multipliers": flo["multipliers"][:multipliers], "stable": flo["stable"],
                      "max_multiplier": flo["max_multiplier"]}
         return OrbitPoint(amplitude=a, speed_m_s=u, period_s=period,
                           frequency_hz=1.0 / period, x=x, residual=res.residual,
                           newton_steps=len(res.history) - 1,
-                          flow_evaluations=count[0] - before,
-                          measures={} if measure is None else measure(x, period, n_steps, u),
+                          flow_evaluations=count[0] - before, steps=n,
+                          measures={} if measure is None else measure(x, period, n, u),
                           **extra)
 
     a_prev = 0.0
