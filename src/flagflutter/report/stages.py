@@ -35,6 +35,11 @@ from flagflutter.report.flag_stages import (
     stage_flag_lco,
     stage_flag_thresholds,
 )
+from flagflutter.report.large_amplitude_branch_stage import (
+    LA_BRANCH_FULL,
+    LA_BRANCH_QUICK,
+    stage_large_amplitude_branch,
+)
 from flagflutter.report.large_amplitude_stage import VARIANTS as LA_VARIANTS
 from flagflutter.report.large_amplitude_stage import stage_large_amplitude
 from flagflutter.report.linear_stages import (
@@ -49,11 +54,12 @@ from flagflutter.report.reference import reference_value
 
 __all__ = ["LARGE_AMPLITUDE_FULL", "LARGE_AMPLITUDE_QUICK", "LARGE_AMPLITUDE_SPEEDS_DENSE",
            "STAGES", "StageSpec", "flag_specs",
-           "large_amplitude_specs", "plan", "run_stage_function"]
+           "large_amplitude_branch_spec", "large_amplitude_specs", "plan", "run_stage_function"]
 
 
 STAGES: dict[str, Callable[..., StageOutput]] = {
     "large_amplitude": stage_large_amplitude,
+    "large_amplitude_branch": stage_large_amplitude_branch,
     "branches": stage_branches,
     "modes": stage_modes,
     "lattice": stage_lattice,
@@ -166,6 +172,19 @@ def large_amplitude_specs(quick: bool = False,
     return specs
 
 
+def large_amplitude_branch_spec(quick: bool = False) -> StageSpec:
+    """The stage of the large-amplitude model's branch of limit cycles
+    (:data:`~flagflutter.report.large_amplitude_branch_stage.LA_BRANCH_QUICK` or
+    :data:`~flagflutter.report.large_amplitude_branch_stage.LA_BRANCH_FULL`); relative cost
+    rings x orbits (measured: about 7 s an orbit on 8 x 2, 15-20 s on 20 x 3)."""
+    conf = dict(LA_BRANCH_QUICK if quick else LA_BRANCH_FULL)
+    lattice = f"{conf['chordwise']} x {conf['spanwise']}"
+    cost = 0.1 * conf["chordwise"] * conf["spanwise"] * len(conf["amplitudes"])
+    return StageSpec("large_amplitude_branch", "large_amplitude_branch", conf, cost,
+                     f"large-amplitude branch of limit cycles ({lattice}"
+                     f"{', coarse' if conf['coarse'] else ''})")
+
+
 def plan(quick: bool = False,
          large_amplitude: dict[str, Any] | None = None) -> list[StageSpec]:
     """The stages of a run and their settings (quick: coarser; see the report's notes).
@@ -258,6 +277,7 @@ def plan(quick: bool = False,
                                 probe_duration=10.0 if not quick else 5.0),
                            5, "runaway with the inertia nonlinearity"))
     specs.extend(large_amplitude_specs(quick, large_amplitude))
+    specs.append(large_amplitude_branch_spec(quick))
     return specs
 
 

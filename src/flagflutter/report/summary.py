@@ -4,7 +4,10 @@ The summary is flat: ``run.*`` (the run's settings), ``ours.*`` (every number of
 timings left out), ``paper.*`` / ``experiment.*`` (the reference values of
 ``data/paper_reference.toml``), ``deviation.*``, the relative deviations of the pairs of
 :data:`COMPARISONS`, and ``flag_literature.*``, the bare-flag section's numbers (the flag stages'
-``flag_*`` numbers, not repeated under ``ours.*``; :func:`~.flag_section.flag_summary`).
+``flag_*`` numbers, not repeated under ``ours.*``; :func:`~.flag_section.flag_summary`), and
+``large_amplitude_branch.*``, the large-amplitude model's branch of limit cycles (its Hopf
+speed, criticality and folds; :func:`~.large_amplitude_branch_stage.branch_summary`, not
+repeated under ``ours.*``).
 """
 
 from __future__ import annotations
@@ -16,6 +19,8 @@ from typing import Any
 from flagflutter.report.cache import jsonable
 from flagflutter.report.flag_section import flag_summary
 from flagflutter.report.formatting import fnum
+from flagflutter.report.large_amplitude_branch_stage import PREFIX as LA_BRANCH
+from flagflutter.report.large_amplitude_branch_stage import branch_summary
 from flagflutter.report.reference import Reference
 
 __all__ = ["COMPARISONS", "build_summary", "write_summary"]
@@ -98,7 +103,7 @@ def build_summary(nums: dict[str, Any], refs: dict[str, Reference],
     (ours - reference) / reference, for the pairs of :data:`COMPARISONS`)."""
     out: dict[str, Any] = {f"run.{k}": v for k, v in run.items()}
     for k in sorted(nums):
-        if k.endswith("_seconds") or k.startswith("flag_"):
+        if k.endswith("_seconds") or k.startswith(("flag_", LA_BRANCH)):
             continue
         out[f"ours.{k}"] = jsonable(nums[k])
     for name, r in refs.items():
@@ -108,6 +113,7 @@ def build_summary(nums: dict[str, Any], refs: dict[str, Reference],
         b = fnum(refs[ref].value) if ref in refs else None
         out[f"deviation.{cid}"] = None if a is None or b in (None, 0.0) else (a - b) / b
     out.update(flag_summary(nums))
+    out.update(branch_summary(nums))
     return out
 
 
