@@ -28,6 +28,7 @@ from flagflutter.report.cubic_figures import (
     fig_stiffness_history,
 )
 from flagflutter.report.flag_figures import fig_flag_lco, fig_flag_thresholds
+from flagflutter.report.large_amplitude_branch_figure import fig_branches_large_amplitude
 from flagflutter.report.large_amplitude_figure import fig_large_amplitude
 from flagflutter.report.linear_figures import (
     fig_2d3d,
@@ -62,6 +63,7 @@ FIGURES: list[tuple[str, Callable[..., str]]] = [
     ("fig20", fig_frequency_speed),
     ("runaway", fig_runaway),
     ("branches", fig_branches),
+    ("branches_large_amplitude", fig_branches_large_amplitude),
     ("large_amplitude", fig_large_amplitude),
     ("flag_thresholds", fig_flag_thresholds),
     ("flag_lco", fig_flag_lco),
