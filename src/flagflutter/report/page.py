@@ -249,19 +249,11 @@ def _sec_runaway(pg: Page) -> None:
     pg.section("runaway", "Evidence: the runaway with the inertia nonlinearity", "runaway")
 
 
-def _sec_branches(pg: Page) -> None:
-    rows = []
-    for aero in ("full", "rom"):
-        for v in ("full", "stiffness", "inertia"):
-            pre = f"branch_{aero}_{v}"
-            if pg.n(f"{pre}_criticality") is None:
-                continue
-            rows.append(dict(variant=v, aero=aero, hopf_speed=pg.n(f"{pre}_hopf_speed_m_s"),
-                             criticality=pg.n(f"{pre}_criticality"),
-                             lyapunov=pg.n(f"{pre}_lyapunov_per_s"),
-                             folds=pg.n(f"{pre}_fold_speeds_m_s") or []))
+def _sec_branches(pg: Page, data: Mapping[str, Any] | None = None) -> None:
+    from flagflutter.report.large_amplitude_branch_section import la_branch_context
+
     pg.section("branches", "Beyond the paper: limit-cycle branches, stability and the jump",
-               "branches", rows=rows)
+               "branches", **la_branch_context(pg.nums, data, pg.refs))
 
 
 _SWEEP_NUMBERS = ("label", "chordwise", "spanwise", "wake_rows", "modes", "dt_s",
@@ -405,7 +397,7 @@ def write_page(path: Path, *, data, nums, refs, summary, figures, failed, files,
     _sec_sweeps(pg)
     _sec_exp(pg)
     _sec_runaway(pg)
-    _sec_branches(pg)
+    _sec_branches(pg, data)
     _sec_large_amplitude(pg, data)
     add_flag_section(pg)
     _sec_units(pg)
