@@ -1,0 +1,192 @@
+"""The report's large-amplitude branch: its stage, figure, section and summary keys.
+
+The fast tests run the stage with the large-amplitude model's functions replaced by a fake
+branch whose numbers are known (a supercritical start, then a fold), so the bookkeeping, the
+figure, the page's numbers and summary.json are checked in a second; the slow one runs the
+stage on the 8 x 2 lattice (2 orbits, ~25 CPU-s) and checks the physics: the march's Hopf
+point at its own step is the same lattice's linear flutter speed, and the first orbits lie
+above it (supercritical).
+"""
+
+from __future__ import annotations
+
+import json
+import re
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+pytest.importorskip("xarray")
+
+from flagflutter.case import Case  # noqa: E402
+from flagflutter.report.cache import StageCache, jsonable  # noqa: E402
+from flagflutter.report.large_amplitude_branch_stage import (  # noqa: E402
+    LA_BRANCH_QUICK,
+    PREFIX,
+    stage_large_amplitude_branch,
+)
+
+U_F, F_F = 28.5, 20.3  # the fake lattice's linear flutter speed (m/s) and frequency (Hz)
+U_H = 28.49  # the fake branch's start (fixed N)
+#: the fake branch: (speed, r.m.s., stable); up to a fold near 30.6 m/s, then back (unstable)
+FAKE_POINTS = [(28.52, 0.02, True), (28.70, 0.06, True), (29.30, 0.12, True),
+               (30.40, 0.20, True), (30.60, 0.24, False), (30.30, 0.28, False)]
+FOLD = 30.62
+
+
+class _FakeModel:
+    def __init__(self, case, **kw):
+        self.case, self.kw = case, kw
+
+
+def _fake_hopf(model, bracket, *, steps=None, dt_guess=None, xtol=1e-5, **kw):
+    assert bracket[0] < U_F < bracket[1]  # searched around the lattice's U_f
+    return SimpleNamespace(speed_m_s=U_F + 1e-9 if steps is None else U_H, frequency_hz=F_F,
+                           dt_s=1.0 / (30 * F_F), steps=steps)
+
+
+class _FakeBranch:
+    def __init__(self, hopf, amplitudes):
+        self.hopf, self.amplitudes = hopf, amplitudes
+
+    def to_dict(self):
+        pts = [{"speed_m_s": u, "rms_tip_w_over_l": a, "peak_tip_w_over_l": 1.4 * a,
+                "frequency_hz": F_F - 2.0 * a, "stable": s, "max_multiplier": 0.9 if s else 1.2,
+                "amplitude": a, "period_s": 1.0 / F_F, "residual": 1e-9, "newton_steps": 3,
+                "flow_evaluations": 50, "multipliers": None}
+               for (u, a, s) in FAKE_POINTS[:len(self.amplitudes)]]
+        return {"hopf_speed_m_s": U_H, "hopf_frequency_hz": F_F, "criticality": "supercritical",
+                "speed_coefficient_m_s": 42.5, "criticality_measure": "rms_tip_w_over_l",
+                "fold_speeds_m_s": [FOLD], "steps_per_period": self.hopf.steps,
+                "stop_reason": "amplitudes done", "branch": pts, "notes": [],
+                "hopf": {"hopf_speed_m_s": U_H, "steps_per_period": self.hopf.steps},
+                "wall_s": 1.0}
+
+
+@pytest.fixture()
+def fake_stage(monkeypatch):
+    """The stage's output with the large-amplitude model and the flutter analysis faked."""
+    import flagflutter.large_amplitude.branch3d as b3
+    import flagflutter.linear.flutter as lf
+
+    monkeypatch.setattr(b3, "Model3D", _FakeModel)
+    monkeypatch.setattr(b3, "hopf_3d", _fake_hopf)
+    monkeypatch.setattr(b3, "branch_3d", lambda model, hopf, amps, **kw: _FakeBranch(hopf, amps))
+    monkeypatch.setattr(lf, "run_flutter", lambda case, **kw: SimpleNamespace(
+        flutter_speed_m_s=U_F, flutter_frequency_hz=F_F))
+    return stage_large_amplitude_branch(Case(), chordwise=8, spanwise=2, wake_rows=8,
+                                        amplitudes=[0.01] * len(FAKE_POINTS), coarse=True)
+
+
+def test_stage_numbers_and_dataset_are_the_branch_without_states(fake_stage, tmp_path):
+    nums, ds = fake_stage.numbers, fake_stage.datasets["large_amplitude_branch"]
+    p = PREFIX
+    assert (nums[p + "chordwise"], nums[p + "spanwise"], nums[p + "wake_rows"]) == (8, 2, 8)
+    assert nums[p + "linear_flutter_speed_m_s"] == U_F
+    assert nums[p + "steps_per_period"] == 30  # round(1 / (f_h dt_h)) of the fake: 30 exactly
+    assert nums[p + "hopf_speed_m_s"] == U_H and nums[p + "folds"] == 1
+    assert nums[p + "fold_speeds_m_s"] == [FOLD]
+    assert (nums[p + "points"], nums[p + "stable_points"]) == (6, 4)
+    assert nums[p + "top_speed_m_s"] == FAKE_POINTS[-1][0]
+    # the dataset: the fake's values in order, units on every variable, no state vector
+    assert list(ds["speed_m_s"].values) == [u for u, _a, _s in FAKE_POINTS]
+    assert list(ds["stable"].values) == [1.0, 1.0, 1.0, 1.0, 0.0, 0.0]
+    assert "x" not in ds.variables and ds.sizes == {"point": 6, "fold": 1}
+    for var in ds.variables.values():
+        assert var.attrs["units"] and var.attrs["long_name"]
+    # JSON-able and cached like the other stages (NetCDF round trip of the attributes)
+    json.dumps(jsonable(nums), allow_nan=False)
+    cache = StageCache(tmp_path)
+    cache.save("large_amplitude_branch", "k", fake_stage)
+    back = cache.load("large_amplitude_branch", "k")
+    assert back.numbers == jsonable(nums)
+    np.testing.assert_array_equal(back.datasets["large_amplitude_branch"]["rms_tip_w_over_l"],
+                                  ds["rms_tip_w_over_l"])
+
+
+def test_summary_has_the_branch_under_its_own_key(fake_stage):
+    from flagflutter.report.reference import load_reference
+    from flagflutter.report.summary import build_summary
+
+    s = build_summary(fake_stage.numbers, load_reference(), {"quick": True})
+    assert s["large_amplitude_branch.hopf_speed_m_s"] == U_H
+    assert s["large_amplitude_branch.criticality"] == "supercritical"
+    assert s["large_amplitude_branch.fold_speeds_m_s"] == [FOLD]
+    assert s["large_amplitude_branch.folds"] == 1
+    assert not any(k.startswith("ours." + PREFIX) for k in s)  # not repeated
+    assert not any(k.endswith("_seconds") for k in s)
+    json.dumps(s, allow_nan=False)
+
+
+def test_section_and_figure_show_the_run_numbers(fake_stage, tmp_path):
+    from flagflutter.report.figures import draw_all
+    from flagflutter.report.page import Page, _sec_branches
+    from flagflutter.report.reference import load_reference
+
+    refs = load_reference()
+    nums, data = fake_stage.numbers, fake_stage.datasets
+    done, failed = draw_all(data, nums, refs, tmp_path, keys=["branches_large_amplitude"])
+    assert failed == {} and done == {"branches_large_amplitude": "branches_large_amplitude"}
+    assert (tmp_path / "branches_large_amplitude.png").stat().st_size > 10_000
+    pg = Page(nums, refs, done, failed)
+    _sec_branches(pg, data)
+    html = " ".join("".join(pg.parts).split())
+    text = re.sub(r"<[^>]+>", " ", html)
+    assert "figures/branches_large_amplitude.png" in html
+    # the table row of the large-amplitude branch: lattice, Hopf speed, U_f, c2, fold
+    row = re.search(r"<tr><td>large-amplitude.*?</tr>", html).group(0)
+    assert "8 x 2, 8 wake rows (coarse)" in row and "28.5 m/s" in row
+    assert "supercritical" in row and "42.5 m/s" in row and "folds at 30.62 m/s" in row
+    # the text: from the numbers, the lattice coarser than the paper's, the experiment's speeds
+    assert "U_h = 28.49 m/s" in text and "N = round(1 / (f_h dt_h)) = 30" in text
+    assert "coarser than the paper's 60 x 5" in text
+    assert "at 30 m/s and keeps it down to 27.3 m/s" in text
+    assert "Folds at 30.62 m/s" in text and "6 orbits from 28.52 to 30.3 m/s" in text
+    assert "Coarse lattice" in text
+
+
+def test_section_without_the_stage_says_so():
+    from flagflutter.report.page import Page, _sec_branches
+    from flagflutter.report.reference import load_reference
+
+    pg = Page({}, load_reference(), {}, {})
+    _sec_branches(pg, {})
+    html = "".join(pg.parts)
+    assert "the run had no large-amplitude branch stage" in html
+
+
+def test_plan_has_the_stage_quick_cheap_full_finer():
+    from flagflutter.report.stages import plan
+
+    quick = {s.id: s for s in plan(quick=True)}["large_amplitude_branch"]
+    full = {s.id: s for s in plan(quick=False)}["large_amplitude_branch"]
+    assert (quick.options["chordwise"], quick.options["spanwise"]) == (8, 2)
+    assert len(quick.options["amplitudes"]) <= 4  # ~7 s an orbit: the quick run's budget
+    assert (full.options["chordwise"], full.options["spanwise"]) == (20, 3)
+    assert (full.options["max_speed"], full.options["max_peak"]) == (36.0, 0.45)
+    assert "coarse" in quick.title and "coarse" not in full.title
+
+
+@pytest.mark.slow
+def test_stage_on_8x2_hopf_is_the_linear_flutter_speed_and_onset_supercritical():
+    """8 x 2 rings, 2 orbits (about 25 CPU-s unloaded)."""
+    out = stage_large_amplitude_branch(Case(), **dict(LA_BRANCH_QUICK, amplitudes=[0.01, 0.03]))
+    n, p = out.numbers, PREFIX
+    # the march linearised at its own step is the linear discrete-time model of the lattice
+    assert n[p + "hopf_lattice_dt_speed_m_s"] == pytest.approx(
+        n[p + "linear_flutter_speed_m_s"], abs=1e-3)
+    # the fixed-N start is within the step's rounding of it (N = 30: a few mm/s)
+    assert abs(n[p + "hopf_speed_m_s"] - n[p + "linear_flutter_speed_m_s"]) < 0.05
+    ds = out.datasets["large_amplitude_branch"]
+    u = ds["speed_m_s"].values
+    assert ds.sizes["point"] == 2 and np.all(u > n[p + "hopf_speed_m_s"])  # above U_h
+    assert np.all(np.diff(u) > 0) and np.all(np.diff(ds["rms_tip_w_over_l"].values) > 0)
+    assert n[p + "criticality"] == "supercritical" and n[p + "speed_coefficient_m_s"] > 0
+    assert n[p + "stable_points"] == 2 and n[p + "folds"] == 0
+    # the 8 x 2 orbit at a_1 = 0.03 (measured 28.72807 m/s, r.m.s. 0.06442, at Newton
+    # residual 2e-9): U - U_h to 0.1 %, r.m.s. to 0.1 % (the orbit is solved, not marched)
+    assert u[1] - n[p + "hopf_speed_m_s"] == pytest.approx(0.19053, rel=1e-3)
+    assert ds["rms_tip_w_over_l"].values[1] == pytest.approx(0.06442, rel=1e-3)
+    json.dumps(jsonable(n), allow_nan=False)
+
