@@ -54,7 +54,7 @@ EXPECTED_FIGURES = [
     "fig05_modes_convergence", "flutter_mode", "lattice_convergence", "aero_2d_vs_3d",
     "fig15a_lco_history", "fig15b_lco_fft", "fig16_chord_rms", "fig17_lco_nx",
     "fig18_stiffness_history", "fig19_amplitude_speed", "fig20_frequency_speed", "runaway",
-    "branches", "large_amplitude",
+    "branches", "branches_large_amplitude", "large_amplitude",
 ]
 
 
@@ -83,6 +83,8 @@ def _tiny_plan():
         if s.function == "large_amplitude":  # a few seconds: bookkeeping, not physics
             opts.update(chordwise=6, spanwise=1, wake_rows=6, duration=0.05,
                         speed_ratios=[0.95, 1.1])
+        if s.function == "large_amplitude_branch":  # one orbit on 6 x 1 (~15 s)
+            opts.update(chordwise=6, spanwise=1, wake_rows=6, amplitudes=[0.01])
         out.append(replace(s, options=opts))
     return out
 
@@ -116,6 +118,10 @@ def check_report(out: Path, summary: dict) -> None:
         assert f"ours.{key}" in summary, key
     for key in HEADLINE_PAPER:
         assert key in summary, key
+    for key in ("hopf_speed_m_s", "criticality", "folds", "fold_speeds_m_s",
+                "linear_flutter_speed_m_s"):  # the large-amplitude branch's headline numbers
+        assert f"large_amplitude_branch.{key}" in summary, key
+    assert 'id="large_amplitude_branch"' in page
     for cid, *_ in COMPARISONS:
         assert f"deviation.{cid}" in summary, cid
     for name in load_reference():
