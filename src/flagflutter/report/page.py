@@ -360,7 +360,8 @@ def write_page(path: Path, *, data, nums, refs, summary, figures, failed, files,
     path : Path
         The page's file.
     data : dict
-        The run's datasets (the large-amplitude section tabulates its sweeps' runs).
+        The run's datasets (the large-amplitude section tabulates its sweeps' runs; the
+        branches section reads the lattice and the branches' attributes).
     nums, refs : dict
         The run's headline numbers and the reference values.
     summary : dict
