@@ -43,16 +43,17 @@ LA_BRANCH_FULL: dict[str, Any] = dict(
     amplitudes=[0.005, 0.01, 0.02, 0.03, 0.04, 0.05, 0.06, 0.07, 0.08, 0.09, 0.10, 0.11, 0.12,
                 0.13, 0.14, 0.15, 0.16, 0.17, 0.18, 0.19, 0.20, 0.22, 0.24, 0.26],
     max_speed=36.0, max_peak=0.45, coarse=False)
-"""The full run's branch: 20 x 3 rings, 20 wake rows (the paper's 60 x 5 costs far more:
-about 15 s a point on 20 x 3, a branch to 36 m/s about 20-24 points, ~6 minutes), the
-amplitudes a_1 of ``scripts/large_amplitude_branch3d.py``."""
+"""The full run's branch: 20 x 3 rings, 20 wake rows (the paper's 60 x 5 costs far more), the
+amplitudes a_1 of ``scripts/large_amplitude_branch3d.py``. Measured with this stage: 22 orbits
+(all stable, no fold) to 37.2 m/s (stopped above 36 m/s; r.m.s. w/L 0.340, peak 0.473),
+366 CPU-s in all (about 15 s an orbit unloaded; 25 minutes of wall time at load 7)."""
 
 LA_BRANCH_QUICK: dict[str, Any] = dict(
     LA_BRANCH_FULL, chordwise=8, spanwise=2, wake_rows=8, amplitudes=[0.01, 0.03, 0.06, 0.10],
     coarse=True)
 """The quick run's: 8 x 2 rings and 4 orbits (a_1 to 0.1: up to about 30.5 m/s, r.m.s. w/L
-0.19; 29 s for the 4 orbits, 39 CPU-s with U_f and the two Hopf points, measured at load 1.5):
-the onset's kind and the branch's first part, not its far part."""
+0.19). Measured: 37.6 CPU-s with U_f and the two Hopf points (8.7 s) and the 4 orbits (28.6 s)
+at load 4.5; the onset's kind and the branch's first part, not its far part."""
 
 _POINT_VARS = {
     "rms_tip_w_over_l": ("1", "r.m.s. trailing-edge w/L over the period"),
