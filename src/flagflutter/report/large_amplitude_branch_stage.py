@@ -46,7 +46,7 @@ LA_BRANCH_FULL: dict[str, Any] = dict(
 """The full run's branch: 20 x 3 rings, 20 wake rows (the paper's 60 x 5 costs far more), the
 amplitudes a_1 of ``scripts/large_amplitude_branch3d.py``. Measured with this stage: 22 orbits
 (all stable, no fold) to 37.2 m/s (stopped above 36 m/s; r.m.s. w/L 0.340, peak 0.473),
-366 CPU-s in all (about 15 s an orbit unloaded; 25 minutes of wall time at load 7)."""
+366 CPU-s in all (about 15 CPU-s an orbit; 25 minutes of wall time at load 7, niced)."""
 
 LA_BRANCH_QUICK: dict[str, Any] = dict(
     LA_BRANCH_FULL, chordwise=8, spanwise=2, wake_rows=8, amplitudes=[0.01, 0.03, 0.06, 0.10],
