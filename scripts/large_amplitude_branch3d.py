@@ -116,6 +116,25 @@ def _lattice_dt_orbit(case: Case, model: Model3D, point: dict, steps: int) -> di
             "marches": orb.info["marches"], "wall_s": time.perf_counter() - t0}
 
 
+def _remeasure(model: Model3D, path: Path) -> None:
+    """Each stored orbit's measures again (``Model3D.measure``: with the mean and the r.m.s.
+    about it) and the criticality from the first three orbits' r.m.s. about the mean."""
+    from flagflutter.large_amplitude.continuation import criticality_fit
+
+    out = json.loads(path.read_text())
+    br = out["branch"]
+    steps = out["hopf_fixed_steps"]["steps_per_period"]
+    for p in br["branch"]:
+        p.update(model.measure(np.array(p["x"]), p["period_s"],
+                               p.get("steps_per_period") or steps, p["speed_m_s"]))
+    pts = br["branch"][:3]
+    crit, c2, _ = criticality_fit(np.array([p["std_tip_w_over_l"] for p in pts]),
+                                  np.array([p["speed_m_s"] for p in pts]), br["hopf_speed_m_s"])
+    br.update(criticality=crit, speed_coefficient_m_s=c2, criticality_measure="std_tip_w_over_l")
+    path.write_text(json.dumps(out, indent=1, default=float) + "\n")
+    print(f"{path}: {crit}, c2 = {c2:.4g} m/s (r.m.s. about the mean)")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--lattice", default="20x3")
@@ -133,6 +152,9 @@ def main() -> None:
     ap.add_argument("--check-speeds", type=float, nargs="*", default=[29.0, 30.0, 32.0])
     ap.add_argument("--check-periods", type=int, default=60)
     ap.add_argument("--lattice-dt-speeds", type=float, nargs="*", default=[29.0, 30.0, 32.0])
+    ap.add_argument("--remeasure", action="store_true",
+                    help="only the measures of the stored orbits again (mean and r.m.s. about "
+                         "it) and the criticality from the r.m.s. about the mean, in --out")
     ap.add_argument("--only-lattice-dt", action="store_true",
                     help="only the orbits at the lattice's dt, added to an existing --out")
     ap.add_argument("--coupling-tol", type=float, default=1e-11)
@@ -152,6 +174,9 @@ def main() -> None:
         rest[mode - 1] = delta / (float(probe.tip(e)[1]) / 1e-6)
         options["rest"] = rest
     model = Model3D(case, time_step_ratio=args.k, coupling_tol=args.coupling_tol, **options)
+    if args.remeasure:
+        _remeasure(model, args.out)
+        return
     if args.only_lattice_dt:
         out = json.loads(args.out.read_text())
         steps = out["hopf_fixed_steps"]["steps_per_period"]

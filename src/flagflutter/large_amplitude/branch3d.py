@@ -165,7 +165,9 @@ class Model3D:
         return self.stepper(speed, None).scale()
 
     def measure(self, x: Array, period: float, steps: int, speed: float) -> dict:
-        """Trailing-edge w / L over the period: r.m.s. and peak (N samples)."""
+        """Trailing-edge w / L over the period (N samples): r.m.s. and peak about 0 (as the
+        sweeps), the mean (the static deflection of a curved plate) and the r.m.s. about the
+        mean (``std_tip_w_over_l``: the oscillation's size, the criticality's measure)."""
         st = self.stepper(speed, period / steps)
         state = st.unpack(x)
         cpl = st.coupling(state)
@@ -174,7 +176,8 @@ class Model3D:
             w[i] = float(st.tip(state.a)[1])
             state = st.step(state, cpl)
         return {"rms_tip_w_over_l": float(np.sqrt(np.mean(w**2))),
-                "peak_tip_w_over_l": float(np.max(np.abs(w)))}
+                "peak_tip_w_over_l": float(np.max(np.abs(w))),
+                "mean_tip_w_over_l": float(np.mean(w)), "std_tip_w_over_l": float(np.std(w))}
 
 
 @one_blas_thread
@@ -205,7 +208,9 @@ def branch_3d(model: Model3D, hopf: HopfPoint, amplitudes: Sequence[float], *,
     """The branch of limit cycles from ``hopf`` (at fixed N = ``hopf.steps``) in the amplitude
     a_1 at the section p_1 = 0, by Newton-Picard with the projected Floquet multipliers at
     every orbit; stops above ``max_speed`` or when the trailing edge's peak w / L exceeds
-    ``max_peak``. Criticality from the trailing-edge r.m.s.
+    ``max_peak``. Criticality from the trailing-edge r.m.s. about its mean (the oscillation's
+    size: a curved plate's cycle is about its static deflection; the same as the r.m.s. on the
+    flat plate, whose cycles are symmetric).
 
     ``lattice_steps``: each orbit at N = round(T U / (k dx)) instead of the Hopf point's N, so
     that its step is the lattice's k dx / U to 1 / (2 N) (the wake rows dx long): the branch of
@@ -226,7 +231,7 @@ def branch_3d(model: Model3D, hopf: HopfPoint, amplitudes: Sequence[float], *,
     return continue_orbits(
         model.flow, hopf, amplitudes, scale=model.scale(hopf.speed_m_s),
         phase_index=model.phase_index, amplitude_index=model.amplitude_index,
-        measure=model.measure, criticality_measure="rms_tip_w_over_l", max_speed=max_speed,
+        measure=model.measure, criticality_measure="std_tip_w_over_l", max_speed=max_speed,
         stop=stop, floquet_every=1, multipliers=multipliers, tol=tol, max_newton=max_newton,
         solver="newton-picard", subspace=subspace, zero=model.zero,
         steps_of=(lambda t, u: max(1, int(round(t * u / (model.k * model.dx)))))
