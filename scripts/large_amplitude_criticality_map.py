@@ -221,6 +221,34 @@ def run_point(case: Case, *, amplitudes: list[float], subspace: int, max_flutter
     return rec
 
 
+def table(out: dict) -> str:
+    """The map as a Markdown table (one row per point, in the file's order)."""
+    rows = ["| geometry | M* | H* | U_f (m/s) | U_h (m/s) | f_h (Hz) | N | c2 (m/s) | c2 / U_h "
+            "| criticality | r.m.s. w/L of the orbits | stable | max multiplier | lattice "
+            "| cost (s) |",
+            "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- "
+            "| --- |"]
+    for rec in out.get("points", {}).values():
+        lat = f"{rec['lattice'][0]}x{rec['lattice'][1]}, {rec['wake_rows']} rows"
+        head = f"| {rec['geometry']} | {rec['mass_ratio']:.4g} | {rec['aspect_ratio']:.4g} "
+        if rec.get("status") != "done":
+            uf = rec.get("flutter_speed_m_s")
+            rows.append(head + f"| {'-' if uf is None else f'{uf:.3f}'} | | | | | | "
+                        f"{rec.get('status')}: {rec.get('reason', '')[:120]} | | | | {lat} "
+                        f"| {sum(rec.get('wall_s', {}).values()):.0f} |")
+            continue
+        rms = ", ".join(f"{a:.4f}" for a in rec["first_rms_tip_w_over_l"])
+        stable = "all" if all(rec["first_stable"]) else "/".join(
+            "y" if s else "n" for s in rec["first_stable"])
+        mult = ", ".join(f"{m:.4f}" for m in rec["first_max_multiplier"])
+        rows.append(head + f"| {rec['flutter_speed_m_s']:.3f} | {rec['hopf_speed_m_s']:.3f} "
+                    f"| {rec['hopf_frequency_hz']:.2f} | {rec['steps_per_period']} "
+                    f"| {rec['speed_coefficient_m_s']:+.1f} "
+                    f"| {rec['speed_coefficient_over_hopf_speed']:+.3f} | {rec['criticality']} "
+                    f"| {rms} | {stable} | {mult} | {lat} | {rec['wall_s']['total']:.0f} |")
+    return "\n".join(rows)
+
+
 def _lattice(text: str) -> tuple[int, int]:
     try:
         n, m = (int(v) for v in text.lower().split("x"))
@@ -250,7 +278,12 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--retry", action="store_true", help="recompute skipped / failed points")
     ap.add_argument("--out", type=Path,
                     default=Path("docs/data/large_amplitude_criticality_map.json"))
+    ap.add_argument("--table", action="store_true",
+                    help="print the saved map as a Markdown table and stop")
     args = ap.parse_args(argv)
+    if args.table:
+        print(table(load(args.out)))
+        return 0
     wake = args.wake_rows if args.wake_rows is not None else args.lattice[0]
     for name, vals in (("--mass-ratios", args.mass_ratios),
                        ("--aspect-ratios", args.aspect_ratios), ("--amplitudes", args.amplitudes)):
