@@ -21,7 +21,9 @@ At each grid point, on a coarse lattice (``--lattice``, default 12 x 2, wake row
    where the step dx / U resolves the highest mode, omega dt = 1, to ``--max-flutter``; a point
    with no flutter there is skipped with a note);
 2. the march's Hopf point at its own step dt = dx / U (``hopf_3d``, bracket U_f +- 3 %; no
-   crossing there: recorded and skipped), N = round(1 / (f_h dt_h)), the Hopf point at fixed N;
+   crossing there: recorded and skipped), N = round(1 / (f_h dt_h)), the Hopf point at fixed N
+   (bracket from 0.5 % below the first: further below, the leading eigenvalue can be the
+   wake relaxation's real 0.992, whose arg mu = 0 the fixed-N iteration divides by);
 3. the branch ``branch_3d(model, hopf, --amplitudes, subspace=16)``: U - U_h = c2 A^2 + c4 A^4
    with A the trailing-edge r.m.s. w / L; c2 (``speed_coefficient_m_s``), c2 / U_h, the
    criticality, each orbit's speed, amplitude, stability and largest non-phase multiplier,
@@ -62,7 +64,9 @@ MASS_RATIOS = [0.2, PAPER_MASS_RATIO, 0.5, 1.0, 2.0]
 ASPECT_RATIOS = [PAPER_ASPECT_RATIO, 1.0, 2.0]
 AMPLITUDES = [0.005, 0.01, 0.02]
 BRACKET = 0.03
-"""The Hopf search's bracket: U_f (1 -+ this)."""
+"""The Hopf search's bracket at dt = dx / U: U_f (1 -+ this)."""
+BRACKET_N = 0.005
+"""The fixed-N search's lower end: U_h(dx / U) (1 - this); its upper end U_f (1 + BRACKET)."""
 
 
 def map_case(geometry: str, mass_ratio: float, aspect_ratio: float, lattice: tuple[int, int],
@@ -186,11 +190,18 @@ def run_point(case: Case, *, amplitudes: list[float], subspace: int, max_flutter
     log(f"  U_h(dx/U) {lat.speed_m_s:.8g} m/s, f_h {lat.frequency_hz:.6g} Hz, N {steps} "
         f"({rec['wall_s']['hopf_lattice']:.1f} s)")
     t2 = time.perf_counter()
+    # below U_h the leading eigenvalue may be the wake relaxation's real 0.992 (M* = 2: the
+    # flutter pair's modulus is 0.977 at 0.97 U_h): the fixed-N search starts just below
+    # U_h(dx / U) (it moves by < 0.3 % with N here), where the flutter pair leads
+    bracket_n = (lat.speed_m_s * (1 - BRACKET_N), bracket[1])
+    rec["hopf_fixed_steps_bracket_m_s"] = list(bracket_n)
     try:
-        hopf = hopf_3d(model, bracket, steps=steps, dt_guess=lat.dt_s, xtol=1e-7)
-    except InputError as exc:
+        hopf = hopf_3d(model, bracket_n, steps=steps, dt_guess=lat.dt_s, xtol=1e-7)
+    except (InputError, ZeroDivisionError) as exc:
         rec["wall_s"]["hopf_fixed_steps"] = time.perf_counter() - t2
-        rec.update(status="skipped", reason=f"hopf at N = {steps}: {exc}")
+        why = ("the leading eigenvalue is real (arg mu = 0)" if isinstance(exc, ZeroDivisionError)
+               else str(exc))
+        rec.update(status="skipped", reason=f"hopf at N = {steps}: {why}")
         return rec
     rec["wall_s"]["hopf_fixed_steps"] = time.perf_counter() - t2
     rec["hopf_fixed_steps"] = hopf.to_dict()
@@ -221,31 +232,80 @@ def run_point(case: Case, *, amplitudes: list[float], subspace: int, max_flutter
     return rec
 
 
-def table(out: dict) -> str:
+def cubic_point(case: Case, max_flutter: float) -> dict:
+    """The cubic (paper) model's Hopf normal form at the same case and lattice (both
+    nonlinearities, full lattice aerodynamics, first harmonic): mu2 in U - U_h = mu2 A^2 with
+    A the trailing-edge *amplitude* (peak) w/L, 2 mu2 the same per r.m.s. squared (a harmonic
+    motion), l1 = -mu2 Re(ds/dU) and the criticality (docs/branches.md)."""
+    from flagflutter.cubic.branches import run_branches
+    from flagflutter.linear.flutter import run_flutter
+    from flagflutter.linear.system import build_model
+
+    t0 = time.perf_counter()
+    model = build_model(case)
+    lo, hi = flutter_range(case, max_flutter)
+    fl = run_flutter(case, speed_range=(lo, hi), points=max(12, int((hi - lo) / 2.0)),
+                     tolerance=1e-7, model=model)
+    if fl.flutter_speed_m_s is None:
+        return {"status": "skipped", "reason": f"no linear flutter in {lo:.3g}-{hi:.3g} m/s"}
+    br = run_branches(case, harmonics=1, max_points=3, stability=False, model=model,
+                      flutter=fl)
+    nf = {k: float(v) if not isinstance(v, str) else v for k, v in br.hopf.to_dict().items()}
+    mu2 = nf["speed_coefficient_m_s"]
+    return {"status": "done", **nf, "speed_coefficient_rms_m_s": 2.0 * mu2,
+            "speed_coefficient_rms_over_hopf_speed": 2.0 * mu2 / nf["speed_m_s"],
+            "wall_s": time.perf_counter() - t0}
+
+
+def cubic_path(path: Path) -> Path:
+    """Where ``--cubic`` writes: beside the map, ``<stem>_cubic.json``."""
+    return path.with_name(path.stem + "_cubic.json")
+
+
+def phase_error(rec: dict) -> float | None:
+    """The largest |mu - 1| over a point's orbits of the multiplier nearest 1 (the phase
+    multiplier, exactly 1 for a converged orbit): the multipliers' accuracy near 1."""
+    errs = []
+    for p in rec.get("branch", {}).get("branch", []):
+        if p.get("multipliers"):
+            errs.append(min(abs(complex(re, im) - 1.0) for re, im in p["multipliers"]))
+    return max(errs) if errs else None
+
+
+def table(out: dict, cubic: dict | None = None) -> str:
     """The map as a Markdown table (one row per point, in the file's order)."""
     rows = ["| geometry | M* | H* | U_f (m/s) | U_h (m/s) | f_h (Hz) | N | c2 (m/s) | c2 / U_h "
             "| criticality | r.m.s. w/L of the orbits | stable | max multiplier | lattice "
-            "| cost (s) |",
+            "| cost (s) | cubic 2 mu2 (m/s) | cubic 2 mu2 / U_h | cubic |",
             "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- "
-            "| --- |"]
-    for rec in out.get("points", {}).values():
+            "| --- | --- | --- | --- |"]
+    cubic = cubic or {}
+    for key, rec in out.get("points", {}).items():
+        cub = cubic.get(key, {})
+        tail = (f" {cub['speed_coefficient_rms_m_s']:+.1f} | "
+                f"{cub['speed_coefficient_rms_over_hopf_speed']:+.3f} | {cub['criticality']} |"
+                if cub.get("status") == "done" else "  |  |  |")
         lat = f"{rec['lattice'][0]}x{rec['lattice'][1]}, {rec['wake_rows']} rows"
         head = f"| {rec['geometry']} | {rec['mass_ratio']:.4g} | {rec['aspect_ratio']:.4g} "
         if rec.get("status") != "done":
             uf = rec.get("flutter_speed_m_s")
             rows.append(head + f"| {'-' if uf is None else f'{uf:.3f}'} | | | | | | "
                         f"{rec.get('status')}: {rec.get('reason', '')[:120]} | | | | {lat} "
-                        f"| {sum(rec.get('wall_s', {}).values()):.0f} |")
+                        f"| {sum(rec.get('wall_s', {}).values()):.0f} |" + tail)
             continue
         rms = ", ".join(f"{a:.4f}" for a in rec["first_rms_tip_w_over_l"])
         stable = "all" if all(rec["first_stable"]) else "/".join(
             "y" if s else "n" for s in rec["first_stable"])
         mult = ", ".join(f"{m:.4f}" for m in rec["first_max_multiplier"])
+        phase = phase_error(rec)
+        if phase is not None:
+            mult += f" (phase {phase:.0e})"
         rows.append(head + f"| {rec['flutter_speed_m_s']:.3f} | {rec['hopf_speed_m_s']:.3f} "
                     f"| {rec['hopf_frequency_hz']:.2f} | {rec['steps_per_period']} "
                     f"| {rec['speed_coefficient_m_s']:+.1f} "
                     f"| {rec['speed_coefficient_over_hopf_speed']:+.3f} | {rec['criticality']} "
-                    f"| {rms} | {stable} | {mult} | {lat} | {rec['wall_s']['total']:.0f} |")
+                    f"| {rms} | {stable} | {mult} | {lat} | {rec['wall_s']['total']:.0f} |"
+                    + tail)
     return "\n".join(rows)
 
 
@@ -280,9 +340,30 @@ def main(argv: list[str] | None = None) -> int:
                     default=Path("docs/data/large_amplitude_criticality_map.json"))
     ap.add_argument("--table", action="store_true",
                     help="print the saved map as a Markdown table and stop")
+    ap.add_argument("--cubic", action="store_true",
+                    help="add the cubic model's normal form at every saved point (to "
+                         "<out stem>_cubic.json) and stop")
     args = ap.parse_args(argv)
     if args.table:
-        print(table(load(args.out)))
+        cpath = cubic_path(args.out)
+        print(table(load(args.out), json.loads(cpath.read_text()) if cpath.exists() else None))
+        return 0
+    if args.cubic:
+        cpath = cubic_path(args.out)
+        cub = json.loads(cpath.read_text()) if cpath.exists() else {}
+        for key, rec in load(args.out).get("points", {}).items():
+            if key in cub or "geometry" not in rec:
+                continue
+            case = map_case(rec["geometry"], rec["mass_ratio"], rec["aspect_ratio"],
+                            tuple(rec["lattice"]), rec["wake_rows"])
+            try:
+                cub[key] = cubic_point(case, args.max_flutter)
+            except InputError as exc:
+                cub[key] = {"status": "failed", "reason": str(exc)}
+            print(f"{key}: cubic {cub[key]}", flush=True)
+            tmp = cpath.with_suffix(".tmp")
+            tmp.write_text(json.dumps(cub, indent=1) + "\n")
+            os.replace(tmp, cpath)
         return 0
     wake = args.wake_rows if args.wake_rows is not None else args.lattice[0]
     for name, vals in (("--mass-ratios", args.mass_ratios),
