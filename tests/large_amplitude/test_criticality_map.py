@@ -119,19 +119,28 @@ def test_one_point_on_8x2_is_supercritical(cmap) -> None:
 
 
 def test_table_has_a_row_per_point(cmap) -> None:
-    """``--table``'s Markdown: a header, a rule and one row per point with the header's 15
-    columns, c2 and c2 / U_h signed, a skipped point's reason in the criticality column."""
+    """``--table``'s Markdown: a header, a rule and one row per point with the header's 18
+    columns, c2 and c2 / U_h signed, the phase multiplier's error (|mu - 1| of the one nearest
+    1, the largest over the orbits: 3e-3 here), the cubic model's 2 mu2 where given, a skipped
+    point's reason in the criticality column."""
     done = {"geometry": "paper", "mass_ratio": 0.3, "aspect_ratio": 0.47, "lattice": [12, 2],
             "wake_rows": 12, "status": "done", "flutter_speed_m_s": 27.9,
             "hopf_speed_m_s": 27.88, "hopf_frequency_hz": 21.5, "steps_per_period": 56,
             "speed_coefficient_m_s": 53.4, "speed_coefficient_over_hopf_speed": 53.4 / 27.88,
             "criticality": "supercritical", "first_rms_tip_w_over_l": [0.012, 0.025],
             "first_stable": [True, True], "first_max_multiplier": [0.998, 0.995],
-            "wall_s": {"total": 50.0}}
+            "wall_s": {"total": 50.0},
+            "branch": {"branch": [{"multipliers": [[1.001, 0.0], [0.99, 0.0]]},
+                                  {"multipliers": [[0.997, 0.0], [0.5, 0.1]]}]}}
     skip = {**done, "status": "skipped", "reason": "no linear flutter in 16-100 m/s",
             "wall_s": {"flutter": 1.0}}
-    lines = cmap.table({"points": {"a": done, "b": skip}}).splitlines()
+    cubic = {"a": {"status": "done", "speed_coefficient_rms_m_s": -152.0,
+                   "speed_coefficient_rms_over_hopf_speed": -152.0 / 27.72,
+                   "criticality": "subcritical"}}
+    assert cmap.phase_error(done) == pytest.approx(3e-3, rel=1e-9)
+    lines = cmap.table({"points": {"a": done, "b": skip}}, cubic).splitlines()
     assert len(lines) == 4
-    assert all(line.count("|") == 16 for line in lines)
+    assert all(line.count("|") == 19 for line in lines)
     assert "+53.4" in lines[2] and "+1.915" in lines[2] and "supercritical" in lines[2]
+    assert "(phase 3e-03)" in lines[2] and "-152.0 | -5.483 | subcritical" in lines[2]
     assert "skipped: no linear flutter" in lines[3]
