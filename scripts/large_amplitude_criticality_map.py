@@ -273,14 +273,19 @@ def phase_error(rec: dict) -> float | None:
 
 
 def table(out: dict, cubic: dict | None = None) -> str:
-    """The map as a Markdown table (one row per point, in the file's order)."""
+    """The map as a Markdown table, one row per point (by lattice, geometry, M*, H*)."""
     rows = ["| geometry | M* | H* | U_f (m/s) | U_h (m/s) | f_h (Hz) | N | c2 (m/s) | c2 / U_h "
             "| criticality | r.m.s. w/L of the orbits | stable | max multiplier | lattice "
             "| cost (s) | cubic 2 mu2 (m/s) | cubic 2 mu2 / U_h | cubic |",
             "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- "
             "| --- | --- | --- | --- |"]
     cubic = cubic or {}
-    for key, rec in out.get("points", {}).items():
+    def order(item: tuple[str, dict]) -> tuple:
+        r = item[1]
+        return (r.get("lattice", []), r.get("geometry", ""), r.get("mass_ratio", 0.0),
+                r.get("aspect_ratio", 0.0))
+
+    for key, rec in sorted(out.get("points", {}).items(), key=order):
         cub = cubic.get(key, {})
         tail = (f" {cub['speed_coefficient_rms_m_s']:+.1f} | "
                 f"{cub['speed_coefficient_rms_over_hopf_speed']:+.3f} | {cub['criticality']} |"
