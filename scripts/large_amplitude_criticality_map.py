@@ -15,7 +15,7 @@ damping ratio 0.005, 3 Ritz coordinates, wake relaxation 0.992). The paper's own
 M* = 0.2986, H* = 0.4704 (rho_f = 1.225 kg/m^3, b = 0.127 m).
 
 At each grid point, on a coarse lattice (``--lattice``, default 12 x 2, wake rows =
-``--wake-rows``, default 12), k = 1:
+``--wake-rows``, default the chordwise panels), k = 1:
 
 1. the linear discrete-time flutter speed U_f of the same lattice (``run_flutter``, speeds from
    where the step dx / U resolves the highest mode, omega dt = 1, to ``--max-flutter``; a point
@@ -32,10 +32,15 @@ At each grid point, on a coarse lattice (``--lattice``, default 12 x 2, wake row
 The output (``--out``, default docs/data/large_amplitude_criticality_map.json) is written after
 every grid point (atomically) and read back at the start: points already there (done or
 skipped) are not recomputed (``--retry`` recomputes the skipped and failed ones).
+``--cubic`` adds, beside it (``<stem>_cubic.json``), the cubic (paper) model's Hopf normal
+form at every saved point, same case and lattice (:func:`cubic_point`); ``--table`` prints
+both as the Markdown table of docs/large_amplitude_criticality_map.md.
 
     nice -n 19 python scripts/large_amplitude_criticality_map.py --lattice 8x2 --wake-rows 8 \\
         --mass-ratios 0.2986 --aspect-ratios 0.4704 --out /tmp/map_8x2.json
     nice -n 19 python scripts/large_amplitude_criticality_map.py
+    nice -n 19 python scripts/large_amplitude_criticality_map.py --cubic
+    python scripts/large_amplitude_criticality_map.py --table
 """
 
 from __future__ import annotations
