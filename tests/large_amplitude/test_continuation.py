@@ -284,3 +284,16 @@ def test_2d_branch_starts_supercritical():
     r = [p.measures["rms_tip_w_over_l"] for p in br.points]
     assert r[1] / r[0] == pytest.approx(1.87, abs=0.05)
     assert br.criticality == "supercritical"
+
+
+def test_hopf_search_follows_the_complex_pair_not_a_leading_real_eigenvalue():
+    """Below the onset a real eigenvalue (the far wake's relaxation, 0.992) can lead the
+    flutter pair in modulus; the Hopf search must take the complex pair (arg mu = 0 of the
+    real one made the fixed-N iteration divide by zero on the criticality map at M* = 2),
+    and a map with no complex eigenvalue is refused by name."""
+    from flagflutter.large_amplitude.hopf_march import _leading
+
+    vals = np.array([0.992 + 0j, 0.95 + 0.2j, 0.95 - 0.2j, 0.5 + 0j])
+    assert _leading(vals) == 1
+    with pytest.raises(InputError, match="bracket"):
+        _leading(np.array([0.992 + 0j, 0.5 + 0j]))

@@ -128,8 +128,13 @@ class HopfPoint:
 
 
 def _leading(vals: Array) -> int:
-    """Index of the largest-modulus eigenvalue with Im >= 0."""
-    cand = np.nonzero(vals.imag >= 0)[0]
+    """Index of the largest-modulus complex eigenvalue with Im > 0 (a Hopf point's pair; a real
+    one, e.g. a wake relaxation's 0.992, can lead in modulus below the onset and has no
+    frequency)."""
+    cand = np.nonzero(vals.imag > 1e-12 * np.maximum(np.abs(vals), 1e-300))[0]
+    if cand.size == 0:
+        raise InputError("bracket: the step map has no complex eigenvalue there (no "
+                         "oscillatory mode to lose stability: a Hopf point needs one)")
     return int(cand[np.argmax(np.abs(vals[cand]))])
 
 
