@@ -7,7 +7,11 @@ the cubic model's branches (``flagflutter branches --aero full --json`` on the s
 ``--cubic``) and the 20 x 3 sweeps of docs/data/large_amplitude_sweep.json (the exact plate in
 the nonlinear lattice, up and down, 4 s a speed). Writes docs/img/large_amplitude_branch3d.png.
 
-    python scripts/large_amplitude_branch3d_figure.py --cubic c20x3.json c60x5.json
+    python scripts/large_amplitude_branch3d_figure.py \\
+        --branches docs/data/large_amplitude_branch3d.json \\
+        docs/data/large_amplitude_branch3d_60x5_fixed_n.json \\
+        --cubic docs/data/cubic_branch_20x3_full_aero.json \\
+        docs/data/cubic_branch_60x5_full_aero.json
 """
 
 from __future__ import annotations
