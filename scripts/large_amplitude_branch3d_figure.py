@@ -64,10 +64,12 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--branches", type=Path, nargs="+", default=[
         ROOT / "docs/data/large_amplitude_branch3d.json",
-        ROOT / "docs/data/large_amplitude_branch3d_60x5.json"])
+        ROOT / "docs/data/large_amplitude_branch3d_60x5_fixed_n.json"])
     ap.add_argument("--labels", nargs="+", default=["large-amplitude, 20 x 3",
                                                     "large-amplitude, 60 x 5 (paper)"])
-    ap.add_argument("--cubic", type=Path, nargs="*", default=[])
+    ap.add_argument("--cubic", type=Path, nargs="*", default=[
+        ROOT / "docs/data/cubic_branch_20x3_full_aero.json",
+        ROOT / "docs/data/cubic_branch_60x5_full_aero.json"])
     ap.add_argument("--cubic-labels", nargs="*", default=["cubic (full aero), 20 x 3",
                                                           "cubic (full aero), 60 x 5 (paper)"])
     ap.add_argument("--sweep", type=Path, default=ROOT / "docs/data/large_amplitude_sweep.json")
