@@ -20,13 +20,17 @@ U0, OMEGA, B, RATE = 10.0, 2.0 * np.pi, 0.3, 3.0
 # r^2 = 1/2, mu = -1/4; sigma = -1 supercritical, mu = r^2 + r^4.
 
 
-def _family(sigma: float):
+def _family(sigma: float, fast=()):
+    """RK4 flow family of the normal form; ``fast``: more slaved coordinates w_j' = -c_j w_j +
+    r^2 with these rates (their multipliers exp(-c_j T))."""
+    rates = np.concatenate([[RATE], np.asarray(fast, dtype=float)])
+
     def rhs(z, mu):
-        x, y, w = z
+        x, y, w = z[0], z[1], z[2:]
         r2 = x * x + y * y
         g = mu + sigma * r2 - r2 * r2
         om = OMEGA + B * r2
-        return np.array([g * x - om * y, g * y + om * x, -RATE * w + r2])
+        return np.concatenate([[g * x - om * y, g * y + om * x], -rates * w + r2])
 
     def flow(z, period, steps, u):
         h, mu = period / steps, u - U0
@@ -117,38 +121,13 @@ def test_subcritical_branch_with_a_fold():
 FAST = 40.0 + np.arange(30.0)  # z_j' = -c_j z_j + r^2: multipliers exp(-c_j T) < 1e-17
 
 
-def _family_with_fast(sigma: float):
-    """The normal form with 30 fast slaved coordinates: a 33-dimensional state whose
-    monodromy map has rank 3 (Newton-Picard's case)."""
-    rates = np.concatenate([[RATE], FAST])
-
-    def rhs(z, mu):
-        x, y, w = z[0], z[1], z[2:]
-        r2 = x * x + y * y
-        g = mu + sigma * r2 - r2 * r2
-        om = OMEGA + B * r2
-        return np.concatenate([[g * x - om * y, g * y + om * x], -rates * w + r2])
-
-    def flow(z, period, steps, u):
-        h, mu = period / steps, u - U0
-        for _ in range(steps):
-            k1 = rhs(z, mu)
-            k2 = rhs(z + 0.5 * h * k1, mu)
-            k3 = rhs(z + 0.5 * h * k2, mu)
-            k4 = rhs(z + h * k3, mu)
-            z = z + h / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
-        return z
-
-    return flow
-
-
 def test_newton_picard_continuation_through_the_fold():
     """sigma = +1 with 30 fast coordinates, continued by Newton-Picard on a range of m = 6
     (the map's rank is 3): the same closed-form branch as the Krylov solver's (speeds to
     1e-6 m/s), the projected multipliers' stability on both sides of the fold, the fold at
     U0 - 1/4 to 2e-4 m/s and c2 = -1 to 1e-5 (the reasons as in the test above); and a
     solver that cannot take the 2D march's constraint refuses it by name."""
-    flow = _family_with_fast(1.0)
+    flow = _family(1.0, FAST)  # a 33-dimensional state whose monodromy map has rank 3
     n = 2 + 1 + FAST.size
     hopf = hopf_point(flow, lambda u, dt: np.zeros(n), bracket=(U0 - 0.3, U0 + 0.2),
                       scale=lambda u: np.ones(n), steps=200, phase_index=1,
